@@ -1,0 +1,111 @@
+"""The command line: help everywhere, the CSV/JSON contracts, and one-line errors with exit 2."""
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from continuum.cli import COMMANDS
+from continuum.io.tables import read_columns, write_columns
+from continuum.physics import bagnold as b
+from continuum.physics.calibration import h_stop
+from continuum.physics.front import FrontTheory
+from continuum.physics.rheology import SEED_FITS
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "continuum", *args], capture_output=True, text=True)
+
+
+def test_help_for_every_subcommand():
+    r = cli("--help")
+    assert r.returncode == 0
+    for name in COMMANDS:
+        assert name in r.stdout
+        h = cli(name, "--help")
+        assert h.returncode == 0 and "usage: continuum " + name in h.stdout
+
+
+def test_front_csv_contract(tmp_path):
+    out = tmp_path / "f.csv"
+    r = cli("front", "--theta", "27", "--mu0", "0.41", "--dmu", "0.35", "--alpha", "1.25", "--froude", "2",
+            "--csv", str(out), "--plot", str(tmp_path / "f.png"))
+    assert r.returncode == 0, r.stderr
+    data = read_columns(str(out), ["X", "H"])
+    assert data["H"].min() == pytest.approx(0.01) and data["H"].max() == pytest.approx(0.99)
+    f = FrontTheory(SEED_FITS["fractional"], math.radians(27), 1.25, 2.0)
+    assert np.allclose(data["X"], f.X(data["H"]), atol=1e-13)
+    assert (tmp_path / "f.png").stat().st_size > 10_000
+    info = json.loads(r.stdout)
+    assert info["normalisation"].startswith("inflection") and info["froude"] == 2.0
+
+
+def test_front_from_depth_gives_froude_and_dimensional_columns(tmp_path):
+    out = tmp_path / "f.csv"
+    r = cli("front", "--theta", "27", "--alpha", "1", "--h-inf", "8e-3", "--d", "2e-4", "--I0", "0.38",
+            "--csv", str(out))
+    assert r.returncode == 0, r.stderr
+    fr = b.froude(8e-3, math.radians(27), 2e-4, SEED_FITS["fractional"], 0.6)
+    assert json.loads(r.stdout)["froude"] == pytest.approx(fr, rel=1e-14)
+    data = read_columns(str(out), ["X", "H", "xi", "h"])
+    assert data["H"][0] == 0.0 and data["X"][0] == 0.0  # α = 1: from the tip
+    assert np.allclose(data["h"], 8e-3 * data["H"], rtol=1e-15)
+
+
+def test_rheometry_roundtrip(tmp_path):
+    r0 = SEED_FITS["fractional"]
+    th = math.radians(27)
+    h_inf = b.h_inf_for_froude(2.0, th, 2e-4, r0, 0.6)
+    u0 = b.mean_velocity(h_inf, th, 2e-4, r0, 0.6)
+    xi, h = FrontTheory(r0, th, 1.25, 2.0).dimensional(h_inf, 0.02, 0.98, 3000)
+    write_columns(str(tmp_path / "p.csv"), {"xi": xi, "h": h})
+    r = cli("rheometry", str(tmp_path / "p.csv"), "--theta", "27", "--h-inf", repr(h_inf), "--u0", repr(u0),
+            "--d", "2e-4", "--alpha", "1.25", "--out", str(tmp_path / "mu.csv"))
+    assert r.returncode == 0, r.stderr
+    d = read_columns(str(tmp_path / "mu.csv"), ["I", "mu"])
+    assert np.max(np.abs(d["mu"] - r0.mu(d["I"]))) < 1e-6
+
+
+def test_calibrate_roundtrip(tmp_path):
+    r0 = SEED_FITS["fractional"]
+    th = np.linspace(23.0, 31.0, 10)
+    write_columns(str(tmp_path / "hs.csv"), {"theta": th, "h_stop": h_stop(np.radians(th), r0, beta=0.136, d=2e-4)})
+    r = cli("calibrate", str(tmp_path / "hs.csv"), "--beta", "0.136", "--d", "2e-4", "--law", "fractional",
+            "--json", str(tmp_path / "c.json"), "--plot", str(tmp_path / "c.png"))
+    assert r.returncode == 0, r.stderr
+    p = json.loads((tmp_path / "c.json").read_text())["fits"]["fractional"]["params"]
+    assert p["mu0"] == pytest.approx(0.41, rel=1e-7) and p["I0"] == pytest.approx(0.38, rel=1e-7)
+    assert p["delta_mu"] == pytest.approx(0.35, rel=1e-7)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["front", "--theta", "20", "--froude", "1"], "theta = 20: valid range is (22.29°, 37.23°)"),
+    (["front", "--theta", "38", "--froude", "1"], "theta = 38"),
+    (["front", "--theta", "27", "--froude", "-1"], "froude = -1"),
+    (["front", "--theta", "27", "--froude", "1", "--alpha", "0.9"], "alpha = 0.9: valid range is [1, inf)"),
+    (["front", "--theta", "27", "--froude", "1", "--I0", "-2"], "I0 = -2"),
+    (["front", "--theta", "27", "--h-inf=-1e-3", "--d", "2e-4", "--I0", "0.38"], "h_inf = -0.001"),
+    (["front", "--theta", "27", "--h-inf", "1e-2", "--d", "0", "--I0", "0.38"], "d = 0"),
+    (["front", "--theta", "27", "--froude", "1", "--rheology", "exponential"], "I0 = missing"),
+    (["front", "--theta", "27"], "--froude = missing"),
+    (["front", "--theta", "abc", "--froude", "1"], "invalid float value"),
+    (["calibrate", "nonexistent.csv", "--beta", "0.1"], "no such file"),
+])
+def test_bad_input_one_line_exit_2(args, needle):
+    r = cli(*args)
+    assert r.returncode == 2
+    assert needle in r.stderr
+    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) <= 3  # argparse adds usage
+
+
+def test_malformed_csv(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("theta,h_stop\n25,abc\n")
+    r = cli("calibrate", str(bad), "--beta", "0.1", "--d", "2e-4")
+    assert r.returncode == 2 and "not numeric" in r.stderr and "Traceback" not in r.stderr
+    bad.write_text("xi,hh\n0,1\n")
+    r = cli("rheometry", str(bad), "--theta", "27", "--h-inf", "1e-2", "--u0", "0.1", "--d", "2e-4")
+    assert r.returncode == 2 and "missing column(s) h" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
