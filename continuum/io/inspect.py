@@ -1,0 +1,136 @@
+"""Headless inspection of a results folder: field ranges and pyvista pictures (off-screen).
+
+`load_fields` reads ``fields.pvd`` (the last time step; VTK, so no h5py is needed) and returns a pyvista
+grid whose point data are the fields; `field_ranges` gives min/max (of the magnitude, for
+vectors); `render` writes PNGs: velocity magnitude with glyphs, pressure, I. Nothing here
+needs dolfinx or a display.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from continuum.errors import InputFileError
+
+_BAR = {"vertical": True, "position_x": 0.88, "position_y": 0.1, "height": 0.8,
+        "width": 0.05}
+PICTURES = {"velocity": "velocity.png", "pressure": "pressure.png", "I": "I.png"}
+
+
+def _pieces(pvd: Path) -> list[Path]:
+    """The .vtu files of the last step of a .pvd written by dolfinx's VTKFile.
+
+    dolfinx 0.5.2 lists each piece once per function in the .pvtu: duplicates are dropped.
+    """
+    import xml.etree.ElementTree as ET
+    steps = ET.parse(pvd).getroot().iter("DataSet")
+    last = None
+    for ds in steps:
+        if last is None or float(ds.get("timestep", 0)) >= float(last.get("timestep", 0)):
+            last = ds
+    if last is None:
+        raise InputFileError(f"{pvd}: no time step")
+    f = pvd.parent / last.get("file")
+    if f.suffix == ".vtu":
+        return [f]
+    srcs = [p.get("Source") for p in ET.parse(f).getroot().iter("Piece")]
+    return [pvd.parent / s for s in dict.fromkeys(srcs)]
+
+
+def load_fields(result_dir):
+    """pyvista UnstructuredGrid with the point data of the last step of ``fields.pvd``."""
+    import pyvista as pv
+    path = Path(result_dir) / "fields.pvd"
+    if not path.is_file():
+        raise InputFileError(f"{path}: no such file (not a results folder?)")
+    try:
+        blocks = []
+        for piece in _pieces(path):
+            g = pv.read(str(piece))
+            ghost = g.cell_data.get("vtkGhostType")
+            if ghost is not None and np.any(ghost):
+                g = g.extract_cells(np.flatnonzero(np.asarray(ghost) == 0))
+            blocks.append(g)
+        grid = pv.MultiBlock(blocks).combine(merge_points=True) if len(blocks) > 1 \
+            else blocks[0]
+    except InputFileError:
+        raise
+    except Exception as e:  # vtk/xml raise many types on a malformed file
+        raise InputFileError(f"{path}: cannot read ({type(e).__name__}: {e})") from None
+    if grid.n_points == 0:
+        raise InputFileError(f"{path}: no points")
+    for name in ("vtkOriginalPointIds", "vtkGhostType", "vtkOriginalCellIds"):
+        for data in (grid.point_data, grid.cell_data):
+            if name in data:
+                del data[name]
+    return grid
+
+
+def field_ranges(grid) -> dict:
+    """name → (components, min, max); vectors by magnitude."""
+    out = {}
+    for name in grid.point_data.keys():
+        a = np.asarray(grid.point_data[name])
+        v = np.linalg.norm(a, axis=1) if a.ndim == 2 else a
+        out[name] = (1 if a.ndim == 1 else a.shape[1], float(np.min(v)), float(np.max(v)))
+    return out
+
+
+def render(grid, out_dir, window=(1600, 600)) -> list[Path]:
+    """Write the PNG pictures of PICTURES into ``out_dir``; returns their paths."""
+    import pyvista as pv
+    pv.OFF_SCREEN = True
+    out_dir = Path(out_dir)
+    written = []
+    names = set(grid.point_data.keys())
+    for field, fname in PICTURES.items():
+        if field not in names:
+            continue
+        pl = pv.Plotter(off_screen=True, window_size=list(window))
+        if field == "velocity":
+            mag = np.linalg.norm(grid.point_data["velocity"], axis=1)
+            g = grid.copy()
+            g.point_data["|u| (m/s)"] = mag
+            pl.add_mesh(g, scalars="|u| (m/s)", cmap="viridis", scalar_bar_args=_BAR)
+            rng = np.random.default_rng(0)  # a scatter of 150 arrows
+            pick = np.sort(rng.choice(g.n_points, size=min(150, g.n_points), replace=False))
+            sub = pv.PolyData(g.points[pick])
+            sub.point_data["velocity"] = g.point_data["velocity"][pick]
+            size = 0.04 * (g.bounds[1] - g.bounds[0]) / max(mag.max(), 1e-300)
+            pl.add_mesh(sub.glyph(orient="velocity", scale="velocity", factor=size),
+                        color="white")
+        else:
+            label = {"pressure": "p (Pa)", "I": "I"}[field]
+            g = grid.copy()
+            g.point_data[label] = np.asarray(grid.point_data[field])
+            pl.add_mesh(g, scalars=label, cmap="plasma", scalar_bar_args=_BAR)
+        pl.view_xy()
+        try:
+            pl.camera.tight(padding=0.12, view="xy")
+        except (AttributeError, TypeError):  # older pyvista
+            pl.reset_camera()
+        pl.add_text(field, font_size=10)
+        path = out_dir / fname
+        pl.screenshot(str(path))
+        pl.close()
+        written.append(path)
+    return written
+
+
+def summary_lines(result_dir) -> list[str]:
+    """A few lines of summary.json, if present."""
+    p = Path(result_dir) / "summary.json"
+    if not p.is_file():
+        return []
+    s = json.loads(p.read_text())
+    lines = [f"converged: {s.get('converged')}"]
+    if "mesh" in s:
+        m = s["mesh"]
+        lines.append(f"mesh: {m.get('nx')}x{m.get('nz')} {m.get('elements')}, "
+                     f"{m.get('dofs')} dofs, {m.get('ranks')} rank(s)")
+    if "errors" in s:
+        e = s["errors"]
+        lines.append(f"profile rel. L2 error: {e.get('profile_rel_L2')}, alpha: {e.get('alpha')}")
+    return lines
