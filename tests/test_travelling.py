@@ -1,0 +1,79 @@
+"""Travelling-front bookkeeping: film flux balance, relaxation length, column moments,
+comparison metrics and the variable-α front, against exact relations."""
+import math
+
+import numpy as np
+import pytest
+
+from continuum.errors import ParameterError
+from continuum.physics import bagnold as b
+from continuum.physics import travelling as t
+from continuum.physics.front import FrontTheory
+from continuum.physics.rheology import SEED_FITS
+
+R = SEED_FITS["fractional"]
+TH, D = math.radians(27.0), 2e-4
+H_INF = b.h_inf_for_froude(2.0, TH, D, R, 0.6)
+
+
+def test_film_speed_is_the_flux_balance():
+    for r in (0.01, 0.05, 0.2):
+        hf = r * H_INF
+        c = t.front_speed_with_film(H_INF, hf, TH, D, R)
+        u_inf, u_f = b.mean_velocity(H_INF, TH, D, R), b.mean_velocity(hf, TH, D, R)
+        assert H_INF * (u_inf - c) == pytest.approx(hf * (u_f - c), rel=1e-12)
+        assert c / u_inf == pytest.approx((1 - r**2.5) / (1 - r), rel=1e-13)
+    c = t.front_speed_with_film(H_INF, 1e-6 * H_INF, TH, D, R)
+    assert c / b.mean_velocity(H_INF, TH, D, R) == pytest.approx(1.0, abs=2e-6)
+    with pytest.raises(ParameterError, match="h_film"):
+        t.front_speed_with_film(H_INF, H_INF, TH, D, R)
+
+
+def test_relaxation_length_matches_inversion():
+    f = FrontTheory(R, TH, 1.25, 2.0)
+    L = t.relaxation_length(f, 1e-3)
+    X_half = float(f.X(0.5))
+    assert f.H_of_X(X_half - L * f.slope_excess) == pytest.approx(1 - 1e-3, abs=1e-10)
+    assert t.relaxation_length(f, 1e-2) < L
+
+
+def test_column_moments_of_bagnold_column():
+    z = np.linspace(0, H_INF, 801)
+    u = b.velocity_profile(z, H_INF, TH, D, R)
+    q, ubar, alpha = t.column_moments(z, u)
+    assert ubar == pytest.approx(b.mean_velocity(H_INF, TH, D, R), rel=1e-7)
+    assert alpha == pytest.approx(1.25, abs=1e-7)
+
+
+def test_alignment_length_and_self_comparison():
+    f = FrontTheory(R, TH, 1.25, 2.0)
+    X, H = f.profile(0.01, 0.99, 3000)
+    x = X / f.slope_excess
+    assert t.front_length(x, H) == pytest.approx(f.front_length() / f.slope_excess, rel=1e-5)
+    assert abs(np.interp(0.0, t.align_at_half(x, H)[::-1], H[::-1]) - 0.5) < 1e-6
+    cmp = t.compare_with_theory(x, H, f)
+    assert cmp["rms"] < 1e-5
+    # the seed's convention: the tangent at the inflection already passes through 0
+    assert abs(t.inflection_tangent_shift(X, H)) < 1e-6
+    # a plug-flow theory is a different front: the metric sees it
+    assert t.compare_with_theory(x, H, FrontTheory(R, TH, 1.0, 2.0))["rms"] > 0.05
+
+
+def test_variable_alpha_front():
+    Hs = np.array([0.05, 0.2, 0.5, 0.8, 0.97])
+    const = t.VariableAlphaFront(R, TH, 2.0, lambda H: 1.25 + 0 * H, lambda H: 0 * H)
+    f = FrontTheory(R, TH, 1.25, 2.0)
+    assert np.allclose(const.X(Hs), f.X(Hs) - f.X(0.5), atol=1e-10)
+    # α(H) = 1 + 0.3 H: check the momentum balance d(α h u0²)/dξ - u0² dh/dξ = g h cosθ (tanθ - μ - dh/dξ)
+    fr = 2.0
+    v = t.VariableAlphaFront(R, TH, fr, lambda H: 1 + 0.3 * H, lambda H: 0.3 + 0 * H)
+    eps = 1e-5
+    for H in (0.2, 0.5, 0.8):
+        X = lambda h: float(v.X(h)[0])
+        dXdH = (X(H + eps) - X(H - eps)) / (2 * eps)
+        dHdX = 1 / dXdH
+        # in units h∞ = 1, g cosθ = 1, u0 = Fr; ξ = X/(tanθ - μ0)
+        dHdxi = dHdX * f.slope_excess
+        lhs = fr**2 * ((1 + 0.3 * H) * dHdxi + H * 0.3 * dHdxi) - fr**2 * dHdxi
+        mu = R.mu(f.I_theta * H**-1.5)
+        assert lhs == pytest.approx(H * (math.tan(TH) - mu - dHdxi), rel=1e-6)
