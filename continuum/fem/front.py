@@ -1,0 +1,370 @@
+r"""The travelling front on a moving layer, in the frame of the front (moving-layer issue).
+
+Frame and unknowns (nondimensional, scales of `continuum.front_case.FrontCase.scales`):
+ξ = x - c t grows downslope, the layer is 0 < z < h(ξ, t); u is the velocity in the moving
+frame (lab velocity minus c e_ξ). The flow obeys `continuum.fem.flow` (μ(I) Navier–Stokes,
+ALE convection with the mesh velocity w) with
+
+* bed z = 0: u = (-c, 0) (no slip in the lab frame);
+* inflow ξ = -L_up: u = (u_B(z; 1) - c, 0), the Bagnold profile of depth h∞ = 1;
+* outflow ξ = L_down: u = (u_B(z; h_f) - c, 0), the Bagnold film of depth h_f;
+* free surface: traction free, plus the free-surface stabilisation (FSSA, Kaus et al. 2010)
+  -θ_fs dt (ĝ·n)(u·n)(v·n): the gravity load of the surface displacement during the step,
+  which makes the surface coupling implicit to first order.
+
+The surface is a height function h_i on the mesh columns ξ_i. It moves by the column mass
+balance ∂h/∂t + ∂q/∂ξ = 0, q(ξ) = ∫_0^h u_ξ dz, in finite-volume form on the dual cells
+(ξ_{i-1/2}, ξ_{i+1/2}) with q evaluated exactly (Simpson's rule is exact for Q2 along a
+vertical line of the mapped mesh) at the cell mid-lines: mass is conserved to round-off by
+construction and the steady state is exactly q uniform. The film and inflow depths are fixed.
+The mesh follows by the algebraic (transfinite) extension z = s h(ξ), s ∈ [0, 1] the
+reference depth fraction: every column keeps nz cells, so the film is resolved however thin.
+The mesh velocity w = (0, s ∂h/∂t) enters the convection.
+
+The front speed c is the flux balance between the upstream flow and the film
+(`continuum.physics.travelling.front_speed_with_film`), so that a steady travelling wave
+exists in this frame; a drift of the front position over time measures any mismatch.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import ufl
+from dolfinx import fem, mesh
+from mpi4py import MPI
+
+from continuum.errors import SolveError
+from continuum.fem import compat, flow
+from continuum.fem.probes import Probe
+from continuum.fem.solver import NewtonSolver, SolverOptions
+from continuum.front_case import FrontCase
+from continuum.physics import bagnold
+
+BED, INLET, OUTLET, SURFACE = 1, 2, 3, 4
+
+
+def column_nodes(case: FrontCase) -> np.ndarray:
+    """ξ of the mesh columns (units h∞): uniform dx_front over the front region, growing
+    geometrically (ratio 1.08) to dx_max upstream and to 2 dx_front downstream."""
+    dx = case.dx_front
+    theory = case.theory()
+    # front region: from H = 0.97 behind to the film ahead, relative to H = 1/2
+    x_half = float(theory.X(0.5)) / theory.slope_excess
+    back = x_half - float(theory.X(0.97)) / theory.slope_excess
+    a, b = -min(back, 0.8 * case.length_up), case.length_down - 4.0
+    core = np.arange(a, b + 0.5 * dx, dx)
+
+    def grow(start, stop, step0, step_max, sign):
+        out, x, s = [], start, step0
+        while sign * (stop - x) > 1e-9:
+            s = min(s * 1.08, step_max)
+            x = x + sign * s
+            if sign * (stop - x) < 0.5 * s:
+                x = stop
+            out.append(x)
+        return out
+
+    up = grow(core[0], -case.length_up, dx, case.dx_max, -1)[::-1]
+    down = grow(core[-1], case.length_down, dx, 2 * dx, +1)
+    return np.concatenate([up, core, down])
+
+
+class TravellingFront:
+    """Mesh, forms, solver and surface motion of one `FrontCase` (MPI-aware)."""
+
+    def __init__(self, case: FrontCase, comm=MPI.COMM_WORLD, options: SolverOptions | None = None,
+                 jit: dict | None = None):
+        self.case, self.comm = case, comm
+        self.timings = {}
+        t0 = time.perf_counter()
+        self.xi = column_nodes(case)
+        nx, nz = self.xi.size - 1, case.nz
+        self.nx, self.nz = nx, nz
+        sc = case.scales
+        self.h_f = case.h_film / case.h
+        self.c = case.c / sc["velocity"]
+        self.d_over_h = case.d / case.h
+        self.I_theta = bagnold.inertial_number_theta(case.rheo, case.theta)
+
+        msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([1.0, 1.0])], [nx, nz],
+                                    cell_type=mesh.CellType.quadrilateral,
+                                    ghost_mode=mesh.GhostMode.shared_facet)
+        self.msh = msh
+        x = msh.geometry.x
+        self.col = np.rint(x[:, 0] * nx).astype(np.int64)   # column index of each geometry node
+        self.s = x[:, 1].copy()                               # depth fraction
+        self.h = self.initial_height()
+        self._place_nodes(self.h)
+        self.timings["mesh"] = time.perf_counter() - t0
+
+        self._tag_facets()
+        self.W = compat.taylor_hood_space(msh, 2)
+        self.U, self.U_n, self.U_nm1 = (fem.Function(self.W) for _ in range(3))
+        self.Vu, self.u_dofs = self.W.sub(0).collapse()
+        self.V1v = compat.vector_space(msh, 1)
+        self.w = fem.Function(self.V1v)                        # mesh velocity
+        dofx = self.V1v.tabulate_dof_coordinates()
+        # dof coordinates are those of the *current* mesh: recover (column, s) from the nodes
+        self._w_col, self._w_s = self._reference_of(dofx)
+
+        self.k = flow.FlowConstants.create(msh)
+        k = self.k
+        k.gravity.value = (math.sin(case.theta), -math.cos(case.theta))
+        k.d_over_h.value = self.d_over_h
+        k.phi.value = case.phi
+        k.set_rheology(case.rheo)
+        k.eps_gamma.value = case.eps_gamma
+        k.delta_p.value = case.delta_p
+        k.set_steady()
+        self.fssa_dt = compat.constant(msh, 0.0)
+
+        md = {"quadrature_degree": case.quadrature_degree}
+        dx_ = ufl.Measure("dx", domain=msh, metadata=md)
+        ds = ufl.Measure("ds", domain=msh, subdomain_data=self.facet_tags, metadata=md)
+        n = ufl.FacetNormal(msh)
+        u, _ = ufl.split(self.U)
+        V = ufl.TestFunction(self.W)
+        v, _ = ufl.split(V)
+        F = flow.residual(self.U, V, self.U_n, self.U_nm1, self.w, case.rheology, k, dx_)
+        # FSSA: F += -θ dt (ĝ·n)(u·n)(v·n) on the surface (positive: -(ĝ·n) > 0 there)
+        F += -self.fssa_dt * ufl.dot(k.gravity, n) * ufl.dot(u, n) * ufl.dot(v, n) * ds(SURFACE)
+        J = flow.jacobian(F, self.U)
+        self.bcs = self._dirichlet()
+        t0 = time.perf_counter()
+        self.F_form = compat.form(F, jit=jit)
+        self.J_form = compat.form(J, jit=jit)
+        self.timings["compile"] = time.perf_counter() - t0
+        self.solver = NewtonSolver(self.F_form, self.J_form, self.U, self.bcs,
+                                   options or SolverOptions(rtol=1e-9, atol=1e-10, max_it=30))
+        self.ndofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
+        # column-flux probes at the cell mid-lines, Simpson points in s
+        self.xi_mid = 0.5 * (self.xi[1:] + self.xi[:-1])
+        self.s_simpson = np.linspace(0.0, 1.0, 2 * nz + 1)
+        wts = np.ones(2 * nz + 1)
+        wts[1:-1:2], wts[2:-1:2] = 4.0, 2.0
+        self.w_simpson = wts / (3.0 * 2 * nz)
+        self.mass0 = self.mass()
+
+    # ------------------------------------------------------------ geometry
+    def initial_height(self) -> np.ndarray:
+        """Depth-averaged front (α = initial_alpha) with H = 1/2 at ξ = 0, over the film."""
+        th = self.case.theory()
+        X = self.xi * th.slope_excess + float(th.X(0.5))
+        H = th.H_of_X(X)
+        h = self.h_f + (1.0 - self.h_f) * H
+        h[0], h[-1] = 1.0, self.h_f
+        return h
+
+    def _place_nodes(self, h):
+        x = self.msh.geometry.x
+        x[:, 0] = self.xi[self.col]
+        x[:, 1] = self.s * h[self.col]
+
+    def _reference_of(self, pts):
+        """(column, s) of points that are mesh nodes of the current geometry."""
+        col = np.searchsorted(self.xi, pts[:, 0] - 1e-9 * (1 + abs(pts[:, 0])))
+        col = np.clip(col, 0, self.xi.size - 1)
+        # nearest column node
+        left = np.clip(col - 1, 0, self.xi.size - 1)
+        col = np.where(np.abs(self.xi[left] - pts[:, 0]) < np.abs(self.xi[col] - pts[:, 0]), left, col)
+        s = pts[:, 1] / self.h[col]
+        return col, s
+
+    def _tag_facets(self):
+        msh = self.msh
+        fdim = msh.topology.dim - 1
+        L0, L1 = self.xi[0], self.xi[-1]
+        tol = 1e-10
+        groups = [
+            (BED, lambda p: np.abs(p[1]) < tol),
+            (INLET, lambda p: np.abs(p[0] - L0) < tol),
+            (OUTLET, lambda p: np.abs(p[0] - L1) < tol),
+        ]
+        ents, vals = [], []
+        for tag, f in groups:
+            e = mesh.locate_entities_boundary(msh, fdim, f)
+            ents.append(e)
+            vals.append(np.full(e.size, tag))
+        msh.topology.create_connectivity(fdim, msh.topology.dim)
+        allb = mesh.exterior_facet_indices(msh.topology)
+        surf = np.setdiff1d(allb, np.concatenate(ents))
+        ents.append(surf)
+        vals.append(np.full(surf.size, SURFACE))
+        e = np.concatenate(ents)
+        v = np.concatenate(vals)
+        e, idx = np.unique(e, return_index=True)
+        self.facet_tags = compat.meshtags(msh, fdim, e, v[idx])
+
+    # ------------------------------------------------------------ boundary conditions
+    def bagnold_u(self, z, depth):
+        """Nondimensional Bagnold velocity (lab frame) of a layer of depth ``depth``."""
+        k = (2.0 / 3.0) * self.I_theta * math.sqrt(self.case.phi * math.cos(self.case.theta)) / self.d_over_h
+        zeta = np.clip(depth - z, 0.0, None)
+        return k * (depth**1.5 - zeta**1.5)
+
+    def _dirichlet(self):
+        fdim = self.msh.topology.dim - 1
+        ft = self.facet_tags
+        W0 = (self.W.sub(0), self.Vu)
+        bcs = []
+        c = self.c
+        for tag, fn in ((BED, lambda x: np.vstack([-c + 0 * x[0], 0 * x[0]])),
+                        (INLET, lambda x: np.vstack([self.bagnold_u(x[1], 1.0) - c, 0 * x[0]])),
+                        (OUTLET, lambda x: np.vstack([self.bagnold_u(x[1], self.h_f) - c, 0 * x[0]]))):
+            g = fem.Function(self.Vu)
+            g.interpolate(fn)
+            dofs = compat.locate_dofs_topological(W0, fdim, ft.indices[ft.values == tag])
+            bcs.append(fem.dirichletbc(g, dofs, self.W.sub(0)))
+        return bcs
+
+    # ------------------------------------------------------------ state
+    def initial_state(self):
+        """u: the local Bagnold profile of each column (minus c); p lithostatic."""
+        cos_t = math.cos(self.case.theta)
+        hx = lambda x: np.interp(x[0], self.xi, self.h)  # noqa: E731
+
+        def fu(x):
+            hh = hx(x)
+            return np.vstack([self.bagnold_u(np.minimum(x[1], hh), hh) - self.c, 0 * x[0]])
+
+        self.U.sub(0).interpolate(fu)
+        self.U.sub(1).interpolate(lambda x: cos_t * np.clip(hx(x) - x[1], 0.0, None))
+        self.U.x.scatter_forward()
+        self.U_n.x.array[:] = self.U.x.array
+        self.U_nm1.x.array[:] = self.U.x.array
+
+    def velocity(self):
+        return self.U.sub(0).collapse()
+
+    def column_flux(self, u=None):
+        """q at the cell mid-lines ξ_{i+1/2} (moving frame), on every rank."""
+        u = u if u is not None else self.velocity()
+        hm = 0.5 * (self.h[1:] + self.h[:-1])
+        pts = np.column_stack([np.repeat(self.xi_mid, self.s_simpson.size),
+                               (hm[:, None] * self.s_simpson[None, :]).ravel()])
+        vals = Probe(self.msh, pts)(u)[:, 0].reshape(hm.size, -1)
+        return hm * (vals @ self.w_simpson)
+
+    def dh_dt(self, q):
+        """Finite-volume column mass balance on the interior columns (ends fixed)."""
+        out = np.zeros_like(self.h)
+        width = 0.5 * (self.xi[2:] - self.xi[:-2])
+        out[1:-1] = -(q[1:] - q[:-1]) / width
+        return out
+
+    def mass(self) -> float:
+        """Σ Δ_i h_i on the dual cells (the quantity the update conserves)."""
+        width = np.empty_like(self.h)
+        width[1:-1] = 0.5 * (self.xi[2:] - self.xi[:-2])
+        width[0] = 0.5 * (self.xi[1] - self.xi[0])
+        width[-1] = 0.5 * (self.xi[-1] - self.xi[-2])
+        return float(np.dot(width, self.h))
+
+    def surface_normal_velocity(self, u=None):
+        """u·n at the surface nodes (per unit normal), on every rank: the kinematic residual."""
+        u = u if u is not None else self.velocity()
+        pts = np.column_stack([self.xi, self.h])
+        uv = Probe(self.msh, pts)(u)
+        slope = np.gradient(self.h, self.xi)
+        return (uv[:, 1] - uv[:, 0] * slope) / np.sqrt(1 + slope**2)
+
+    def move_surface(self, h_new, dt):
+        """Move the mesh to h_new; set the mesh velocity (0, s (h_new - h)/dt)."""
+        hdot = (h_new - self.h) / dt
+        wa = self.w.x.array.reshape(-1, 2)
+        wa[:, 0] = 0.0
+        wa[:, 1] = self._w_s * hdot[self._w_col]
+        self.w.x.scatter_forward()
+        self.h = h_new.copy()
+        self._place_nodes(self.h)
+
+    # ------------------------------------------------------------ one step
+    def step(self, dt: float, dt_prev: float | None, scheme: str = "bdf2") -> dict:
+        """Flow at t + dt on the current geometry (FSSA), then the surface by q; returns info."""
+        self.k.set_step(dt, dt_prev, scheme)
+        self.fssa_dt.value = self.case.fssa * dt
+        if dt_prev:
+            r = dt / dt_prev
+            self.U.x.array[:] = (1 + r) * self.U_n.x.array - r * self.U_nm1.x.array
+        else:
+            self.U.x.array[:] = self.U_n.x.array
+        rep = self.solver.solve(raise_on_failure=True)
+        u = self.velocity()
+        q = self.column_flux(u)
+        dh = self.dh_dt(q)
+        h_new = self.h + dt * dh
+        if np.any(h_new <= 0.2 * self.h_f):
+            raise SolveError(f"surface update makes the layer vanish (min h = {h_new.min():.3g})",
+                             {"min_h": float(h_new.min())})
+        self.U_nm1.x.array[:] = self.U_n.x.array
+        self.U_n.x.array[:] = self.U.x.array
+        self.move_surface(h_new, dt)
+        return {"newton": rep["iterations"], "q": q, "dh_dt": dh}
+
+    # ------------------------------------------------------------ diagnostics
+    def diagnostics(self, q=None) -> dict:
+        """Kinematic residual max|u·n|/c, flux non-uniformity (units c h∞), mass drift."""
+        u = self.velocity()
+        q = self.column_flux(u) if q is None else q
+        un = self.surface_normal_velocity(u)
+        q_target = self.h[0] * 0.0 + (self.bagnold_mean(1.0) - self.c)
+        return {"kinematic_residual": float(np.nanmax(np.abs(un[1:-1])) / self.c),
+                "flux_nonuniformity": float((q.max() - q.min()) / self.c),
+                "flux_error": float(np.max(np.abs(q - q_target)) / self.c),
+                "xi_half": self.xi_at(0.5), "h_max": float(self.h.max())}
+
+    def bagnold_mean(self, depth):
+        return 0.6 * float(self.bagnold_u(depth, depth))
+
+    def xi_at(self, H: float) -> float:
+        """ξ where h crosses H, searching from the film side."""
+        from continuum.physics.travelling import _crossing
+        return _crossing(self.xi, self.h, H)
+
+    # ------------------------------------------------------------ time march
+    def march(self, t_end: float, dt0: float, dt_max: float, growth: float = 1.15,
+              steady_tol: float = 1e-3, flux_tol: float = 1e-3, callback=None,
+              max_halvings: int = 6, t0: float = 0.0, dt_prev: float | None = None) -> dict:
+        """March to t_end or to the steady state; BDF2 with variable step, halving on failure."""
+        t, dt, n = t0, dt0, 0
+        hist = {k: [] for k in ("t", "dt", "newton", "kinematic_residual", "flux_nonuniformity",
+                                "xi_half", "mass_error")}
+        hist["retries"] = 0
+        reached = False
+        wall0 = time.perf_counter()
+        while t < t_end - 1e-12:
+            dt_n = min(dt, t_end - t)
+            for attempt in range(max_halvings + 1):
+                try:
+                    info = self.step(dt_n, dt_prev, "bdf2" if dt_prev else "be")
+                    break
+                except SolveError:
+                    if attempt == max_halvings:
+                        raise
+                    dt_n *= 0.5
+                    hist["retries"] += 1
+            t += dt_n
+            n += 1
+            dg = self.diagnostics(info["q"])
+            mass_err = self.mass_error(info["q"], dt_n)
+            for k, v in (("t", t), ("dt", dt_n), ("newton", info["newton"]),
+                         ("kinematic_residual", dg["kinematic_residual"]),
+                         ("flux_nonuniformity", dg["flux_nonuniformity"]), ("xi_half", dg["xi_half"]),
+                         ("mass_error", mass_err)):
+                hist[k].append(v)
+            if callback:
+                callback(t, n, dg, info, self)
+            dt_prev = dt_n
+            dt = min(dt_n * (growth if info["newton"] <= 8 else 1.0), dt_max)
+            if dg["kinematic_residual"] < steady_tol and dg["flux_nonuniformity"] < flux_tol:
+                reached = True
+                break
+        hist.update(steps=n, reached_steady=reached, wall_time=time.perf_counter() - wall0, t=t, dt_prev=dt_prev)
+        return hist
+
+    def mass_error(self, q, dt) -> float:
+        """Relative error of the mass balance: mass - (mass0 + ∫(q_in - q_out) dt)."""
+        self._inflow_total = getattr(self, "_inflow_total", 0.0) + dt * (q[0] - q[-1])
+        return (self.mass() - (self.mass0 + self._inflow_total)) / self.mass0
