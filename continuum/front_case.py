@@ -145,7 +145,9 @@ class FrontCase:
                 "pressure": self.phi * self.rho_s * self.g * self.h}
 
     def _theory0(self) -> FrontTheory:
-        return FrontTheory(self.rheo, self.theta, self.initial_alpha,
+        """The depth-averaged front used to size the domain: α = 5/4 (Bagnold), whose
+        relaxation and tail are longer than the plug-flow front's."""
+        return FrontTheory(self.rheo, self.theta, max(1.25, self.initial_alpha),
                            bagnold.froude(self.h, self.theta, self.d, self.rheo, self.phi))
 
     def theory(self, alpha: float | None = None) -> FrontTheory:

@@ -37,7 +37,6 @@ from mpi4py import MPI
 
 from continuum.errors import SolveError
 from continuum.fem import compat, flow
-from continuum.fem.probes import Probe
 from continuum.fem.solver import NewtonSolver, SolverOptions
 from continuum.front_case import FrontCase
 from continuum.physics import bagnold
@@ -68,7 +67,47 @@ def column_nodes(case: FrontCase) -> np.ndarray:
 
     up = grow(core[0], -case.length_up, dx, case.dx_max, -1)[::-1]
     down = grow(core[-1], case.length_down, dx, 2 * dx, +1)
-    return np.concatenate([up, core, down])
+    nodes = np.concatenate([up, core, down])
+    if np.any(np.diff(nodes) <= 1e-6 * dx):
+        raise RuntimeError("column_nodes: degenerate column spacing")  # a bug, not bad input
+    return nodes
+
+
+class ColumnLocator:
+    """Point evaluation on the mapped column mesh without a geometric search.
+
+    DOLFINx 0.5's `compute_colliding_cells` misses points inside very flat cells (its GJK
+    distance test has an absolute tolerance), which the film has. Here the cell of a point is
+    known from the structure: column i (ξ_i <= ξ <= ξ_{i+1}) and layer j (s_j <= s <= s_{j+1}).
+    Each rank evaluates at the points in its owned cells; results are gathered (lowest rank).
+    """
+
+    def __init__(self, msh, col, s, nx, nz):
+        dm = compat.geometry_dofmap(msh)
+        n_owned = compat.num_owned_cells(msh)
+        ci = col[dm[:n_owned]].min(axis=1)
+        cj = np.rint(s[dm[:n_owned]].min(axis=1) * nz).astype(np.int64)
+        self.table = -np.ones((nx, nz), dtype=np.int32)
+        self.table[ci, cj] = np.arange(n_owned, dtype=np.int32)
+        self.msh, self.nx, self.nz = msh, nx, nz
+
+    def __call__(self, f, i, sj, points):
+        """Values of f at ``points`` (N, 2) lying in columns ``i`` at depth fractions ``sj``."""
+        j = np.clip(np.floor(np.asarray(sj) * self.nz).astype(np.int64), 0, self.nz - 1)
+        i = np.clip(np.asarray(i, dtype=np.int64), 0, self.nx - 1)
+        cells = self.table[i, j]
+        mine = np.nonzero(cells >= 0)[0]
+        pts = np.zeros((mine.size, 3))
+        pts[:, :2] = np.asarray(points)[mine]
+        vals = f.eval(pts, cells[mine]) if mine.size else np.zeros((0, 2))
+        vals = np.asarray(vals).reshape(mine.size, -1)
+        out = np.full((len(points), vals.shape[1] if vals.size else 2), np.nan)
+        done = np.zeros(len(points), dtype=bool)
+        for idx, v in self.msh.comm.allgather((mine, vals)):
+            take = ~done[idx]
+            out[idx[take]] = v[take]
+            done[idx[take]] = True
+        return out
 
 
 class TravellingFront:
@@ -100,6 +139,7 @@ class TravellingFront:
         self.timings["mesh"] = time.perf_counter() - t0
 
         self._tag_facets()
+        self.locator = ColumnLocator(msh, self.col, self.s, nx, nz)
         self.W = compat.taylor_hood_space(msh, 2)
         self.U, self.U_n, self.U_nm1 = (fem.Function(self.W) for _ in range(3))
         self.Vu, self.u_dofs = self.W.sub(0).collapse()
@@ -137,11 +177,14 @@ class TravellingFront:
         self.J_form = compat.form(J, jit=jit)
         self.timings["compile"] = time.perf_counter() - t0
         self.solver = NewtonSolver(self.F_form, self.J_form, self.U, self.bcs,
-                                   options or SolverOptions(rtol=1e-9, atol=1e-10, max_it=30))
+                                   options or SolverOptions(rtol=1e-9, atol=1e-7, max_it=30))
         self.ndofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
         # column-flux probes at the cell mid-lines, Simpson points in s
         self.xi_mid = 0.5 * (self.xi[1:] + self.xi[:-1])
         self.s_simpson = np.linspace(0.0, 1.0, 2 * nz + 1)
+        # the end points sit on the boundary; pull them inside by a relative 1e-12 so that
+        # round-off cannot put them outside the mesh (the flux changes by ~1e-12 |u|)
+        self.s_simpson[0], self.s_simpson[-1] = 1e-12, 1.0 - 1e-12
         wts = np.ones(2 * nz + 1)
         wts[1:-1:2], wts[2:-1:2] = 4.0, 2.0
         self.w_simpson = wts / (3.0 * 2 * nz)
@@ -242,9 +285,12 @@ class TravellingFront:
         """q at the cell mid-lines ξ_{i+1/2} (moving frame), on every rank."""
         u = u if u is not None else self.velocity()
         hm = 0.5 * (self.h[1:] + self.h[:-1])
-        pts = np.column_stack([np.repeat(self.xi_mid, self.s_simpson.size),
-                               (hm[:, None] * self.s_simpson[None, :]).ravel()])
-        vals = Probe(self.msh, pts)(u)[:, 0].reshape(hm.size, -1)
+        ns = self.s_simpson.size
+        pts = np.column_stack([np.repeat(self.xi_mid, ns), (hm[:, None] * self.s_simpson[None, :]).ravel()])
+        vals = self.locator(u, np.repeat(np.arange(self.nx), ns), np.tile(self.s_simpson, self.nx),
+                            pts)[:, 0].reshape(hm.size, -1)
+        if np.any(np.isnan(vals)):
+            raise SolveError("column flux: a sampling point fell outside the mesh", {})
         return hm * (vals @ self.w_simpson)
 
     def dh_dt(self, q):
@@ -266,7 +312,7 @@ class TravellingFront:
         """u·n at the surface nodes (per unit normal), on every rank: the kinematic residual."""
         u = u if u is not None else self.velocity()
         pts = np.column_stack([self.xi, self.h])
-        uv = Probe(self.msh, pts)(u)
+        uv = self.locator(u, np.minimum(np.arange(self.xi.size), self.nx - 1), np.ones(self.xi.size), pts)
         slope = np.gradient(self.h, self.xi)
         return (uv[:, 1] - uv[:, 0] * slope) / np.sqrt(1 + slope**2)
 
