@@ -84,3 +84,14 @@ def test_bad_input():
         b.mean_velocity(1e-2, TH, 0.0, R, PHI)
     with pytest.raises(ParameterError, match="z"):
         b.velocity_profile([0, 2e-2], 1e-2, TH, D, R, PHI)
+
+
+def test_shear_rate_regularisation_barely_changes_the_uniform_flow():
+    """|γ̇|_ε = sqrt(γ̇² + ε²) (the FEM's form) changes ū by O(ε²): < 1e-6 at ε = 1e-3 for the
+    Fr = 2 layer of the front cases (h/d = 42.75), < 1e-3 even at ε = 0.03."""
+    r = SEED_FITS["fractional"]
+    small = b.regularised_mean_velocity_ratio(r, TH, 1 / 42.75, 1e-3, n=800) - 1
+    mid = b.regularised_mean_velocity_ratio(r, TH, 1 / 42.75, 1e-2, n=800) - 1
+    assert 0 < small < 1e-6
+    assert mid / small == pytest.approx(100, rel=0.05)  # quadratic in ε
+    assert b.regularised_mean_velocity_ratio(r, TH, 1 / 42.75, 3e-2, n=800) - 1 < 1e-3

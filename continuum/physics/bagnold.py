@@ -130,3 +130,32 @@ def classical_profile(name: str, s):
     if name == "linear":
         return s.copy()
     raise ParameterError("profile", name, "plug, bagnold, poiseuille, linear")
+
+
+def regularised_mean_velocity_ratio(rheology: Rheology, theta: float, d_over_h: float,
+                                    eps_gamma: float, phi: float = 0.6, n: int = 4000) -> float:
+    """ū_ε/ū of the uniform layer when |γ̇| is regularised as |γ̇|_ε = sqrt(γ̇² + ε²).
+
+    Nondimensional (length h, velocity sqrt(g h), ε in sqrt(g/h)), the regularisation of
+    `continuum.fem.flow`: the shear stress is μ(I_ε) p γ̇/|γ̇|_ε with I_ε = (d/h)|γ̇|_ε/sqrt(φ p),
+    and the uniform balance tan θ = μ(I_ε) γ̇/|γ̇|_ε is solved for γ̇ at each depth (Brent),
+    then integrated twice (trapezoid, n intervals; the ratio cancels most of that error).
+    """
+    from scipy import optimize
+
+    t = math.tan(theta)
+    cos_t = math.cos(theta)
+
+    def gamma(z, eps):
+        p = cos_t * (1.0 - z)
+        f = lambda g: rheology.mu(d_over_h * math.sqrt(g * g + eps * eps) / math.sqrt(phi * p)) \
+            * g / math.sqrt(g * g + eps * eps) - t
+        return optimize.brentq(f, 1e-150, 1e6, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+
+    z = np.linspace(0.0, 1.0, n + 1)
+    means = []
+    for eps in (eps_gamma, 0.0):
+        g = np.array([gamma(zz, eps) for zz in z[:-1]] + [0.0])
+        u = integrate.cumulative_trapezoid(g, z, initial=0.0)
+        means.append(integrate.trapezoid(u, z))
+    return float(means[0] / means[1])
