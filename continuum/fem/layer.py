@@ -34,7 +34,7 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from continuum.cases import BagnoldCase
-from continuum.errors import ParameterError
+from continuum.errors import ParameterError, SolveError
 from continuum.fem import compat, flow
 from continuum.fem.probes import Probe, gauss_line
 from continuum.fem.solver import NewtonSolver, SolverOptions
@@ -218,12 +218,23 @@ class BagnoldLayer:
 
     def run_transient(self, t_end: float, dt: float, scheme: str = "bdf2",
                       dt_max: float | None = None, growth: float = 1.0,
-                      steady_tol: float = 1e-9, callback=None) -> dict:
+                      steady_tol: float = 1e-9, callback=None,
+                      max_halvings: int = 8, eps_start: float | None = None,
+                      eps_time: float = 10.0) -> dict:
         """March from rest until t_end or until ||u^{n+1} - u^n|| / (dt ||u||) < steady_tol.
 
-        The step grows by ``growth`` per step up to ``dt_max`` (variable-step BDF2).
+        The step grows by ``growth`` per step up to ``dt_max`` (variable-step BDF2); a step
+        whose Newton solve fails is retried with half the step (at most ``max_halvings`` times).
         ``callback(t, layer)`` is called after each step. Returns the history and reports.
+
+        Start-up regularisation: from rest the whole layer above the bed's shear layer is a
+        plug exactly at yield (τ/p = μ0, I = 0), i.e. at |γ̇| ~ ε, where the stress is a
+        near-corner function of the strain rate and Newton stalls for small ε. With
+        ``eps_start`` the step to t uses ε(t) = ε_case + eps_start exp(-t/eps_time), which
+        returns to the case's ε long before the steady state (the final state is that of
+        the case); None keeps ε_case throughout.
         """
+        eps_case = self.case.eps_gamma
         if scheme not in ("bdf2", "be"):
             raise ParameterError("scheme", scheme, "bdf2 or be")
         self.initial_guess("rest")
@@ -231,19 +242,35 @@ class BagnoldLayer:
         self.U_nm1.x.array[:] = self.U.x.array
         t, dt_prev, n = 0.0, None, 0
         dt_max = dt_max or dt
-        hist = {"t": [0.0], "newton_iterations": [], "rate": [], "dt": []}
+        hist = {"t": [0.0], "newton_iterations": [], "rate": [], "dt": [], "retries": 0}
         if callback:
             callback(0.0, self)
         t0 = time.perf_counter()
         converged_to_steady = False
         while t < t_end - 1e-12:
             dt_n = min(dt, t_end - t)
-            rep = self.step(dt_n, dt_prev, scheme if n > 0 else "be")
+            for attempt in range(max_halvings + 1):
+                # initial guess: linear extrapolation from the two previous levels
+                if dt_prev:
+                    r = dt_n / dt_prev
+                    self.U.x.array[:] = (1 + r) * self.U_n.x.array - r * self.U_nm1.x.array
+                else:
+                    self.U.x.array[:] = self.U_n.x.array
+                if eps_start:
+                    self.k.eps_gamma.value = eps_case + eps_start * math.exp(
+                        -(t + dt_n) / eps_time)
+                try:
+                    rep = self.step(dt_n, dt_prev, scheme if n > 0 else "be")
+                    break
+                except SolveError:
+                    if attempt == max_halvings:
+                        raise
+                    dt_n *= 0.5
+                    hist["retries"] += 1
             t += dt_n
             n += 1
             du = self.U.x.array - self.U_n.x.array
-            # rate of change of the velocity (owned dofs, all ranks)
-            num = self.norm2(du)
+            num = self.norm2(du)  # rate of change of the state (owned dofs, all ranks)
             den = self.norm2(self.U.x.array)
             rate = math.sqrt(num / den) / dt_n if den > 0 else math.inf
             hist["t"].append(t)
@@ -259,6 +286,7 @@ class BagnoldLayer:
                 converged_to_steady = True
                 break
         self.k.set_steady()
+        self.k.eps_gamma.value = eps_case
         hist["wall_time"] = time.perf_counter() - t0
         hist["steps"] = n
         hist["reached_steady"] = converged_to_steady

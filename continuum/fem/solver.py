@@ -146,6 +146,7 @@ class NewtonSolver:
         self.times = {"residual": 0.0, "jacobian": 0.0}
         self.n_residual = self.n_jacobian = 0
         compat.petsc_vec(self.U).copy(self.x)
+        self.snes.setConvergenceHistory(reset=True)
         t0 = time.perf_counter()
         try:
             self.snes.solve(None, self.x)

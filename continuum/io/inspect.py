@@ -53,8 +53,11 @@ def load_fields(result_dir):
             if ghost is not None and np.any(ghost):
                 g = g.extract_cells(np.flatnonzero(np.asarray(ghost) == 0))
             blocks.append(g)
-        grid = pv.MultiBlock(blocks).combine(merge_points=True) if len(blocks) > 1 \
-            else blocks[0]
+        if len(blocks) > 1:  # pieces share their interface points (to round-off)
+            size = max(b.length for b in blocks)
+            grid = pv.MultiBlock(blocks).combine(merge_points=True, tolerance=1e-10 * size)
+        else:
+            grid = blocks[0]
     except InputFileError:
         raise
     except Exception as e:  # vtk/xml raise many types on a malformed file
