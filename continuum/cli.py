@@ -14,7 +14,7 @@ import sys
 from continuum.errors import InputFileError, ParameterError, SolveError
 
 #: subcommand modules, in the order shown by --help
-COMMANDS = ["front", "rheometry", "calibrate", "bagnold", "inspect"]
+COMMANDS = ["front", "rheometry", "calibrate", "bagnold", "inspect", "simulate"]
 
 
 class _Parser(argparse.ArgumentParser):

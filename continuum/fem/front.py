@@ -414,3 +414,99 @@ class TravellingFront:
         """Relative error of the mass balance: mass - (mass0 + ∫(q_in - q_out) dt)."""
         self._inflow_total = getattr(self, "_inflow_total", 0.0) + dt * (q[0] - q[-1])
         return (self.mass() - (self.mass0 + self._inflow_total)) / self.mass0
+
+    # ------------------------------------------------------------ post-processing
+    def columns(self, u=None) -> dict:
+        """Depth-averaged quantities at every column ξ_i, lab frame (u + c), nondimensional:
+        h, q_lab = ∫u dz, ū, α = h∫u²dz/q², mean inertial number (Eq. defI), local Froude."""
+        u = u if u is not None else self.velocity()
+        ns = self.s_simpson.size
+        n = self.xi.size
+        i = np.repeat(np.minimum(np.arange(n), self.nx - 1), ns)
+        pts = np.column_stack([np.repeat(self.xi, ns), (self.h[:, None] * self.s_simpson[None, :]).ravel()])
+        ul = self.locator(u, i, np.tile(self.s_simpson, n), pts)[:, 0].reshape(n, ns) + self.c
+        q = self.h * (ul @ self.w_simpson)
+        q2 = self.h * ((ul * ul) @ self.w_simpson)
+        ubar = q / self.h
+        cos_t = math.cos(self.case.theta)
+        return {"xi": self.xi.copy(), "h": self.h.copy(), "q_lab": q, "u_mean": ubar,
+                "alpha": self.h * q2 / q**2,
+                "I_mean": 2.5 * ubar * self.d_over_h / (self.h * np.sqrt(self.case.phi * self.h * cos_t)),
+                "froude_local": ubar / np.sqrt(self.h * cos_t)}
+
+    def profiles(self, stations, n: int = 33, u=None) -> dict:
+        """Lab-frame u(z) at stations ξ (nondimensional): {ξ: (z, u)}."""
+        u = u if u is not None else self.velocity()
+        out = {}
+        for x in stations:
+            i = int(np.clip(np.searchsorted(self.xi, x) - 1, 0, self.nx - 1))
+            t = (x - self.xi[i]) / (self.xi[i + 1] - self.xi[i])
+            hx = (1 - t) * self.h[i] + t * self.h[i + 1]
+            s = np.linspace(1e-12, 1 - 1e-12, n)
+            pts = np.column_stack([np.full(n, x), s * hx])
+            out[float(x)] = (s * hx, self.locator(u, np.full(n, i), s, pts)[:, 0] + self.c)
+        return out
+
+
+def run_front(case: FrontCase, outdir, comm=MPI.COMM_WORLD, progress=True) -> dict:
+    """March a case to its steady state (or t_end) and write results/<case>/ (rank 0).
+
+    Writes front_profile.csv (xi, h in m; alpha; q, I, Fr local), history.csv and
+    summary.json with ``steady`` saying whether the steady-state criteria were met; an
+    unconverged run is written as such, with the reason.
+    """
+    from continuum.io import results
+    from continuum.physics.travelling import compare_with_theory
+
+    out = results.prepare(outdir, comm)
+    wall0 = time.perf_counter()
+    fr = TravellingFront(case, comm)
+    fr.initial_state()
+    sc = case.scales
+    log = (lambda *a: print(*a, flush=True)) if (progress and comm.rank == 0) else (lambda *a: None)
+    log(f"front: {fr.xi.size} columns x {fr.nz} layers, {fr.ndofs} dofs, Fr = {case.froude_number:.3f}, "
+        f"c = {case.c:.4g} m/s, domain [{-case.length_up:g}, {case.length_down:g}] h_inf")
+
+    def cb(t, n, dg, info, _):
+        if n % 10 == 0:
+            el = time.perf_counter() - wall0
+            log(f"  t = {t:8.3f} ({t * sc['time']:.3g} s)  step {n:5d}  newton {info['newton']:2d}  "
+                f"|u.n|/c = {dg['kinematic_residual']:.2e}  flux spread = {dg['flux_nonuniformity']:.2e}  "
+                f"xi(H=1/2) = {dg['xi_half']:.3f}  wall {el:.0f} s")
+
+    failure = None
+    try:
+        hist = fr.march(case.t_end, case.dt, case.dt_max, steady_tol=case.steady_tol,
+                        flux_tol=case.flux_tol, callback=cb)
+    except SolveError as e:
+        failure = str(e)
+        hist = {"reached_steady": False, "steps": None}
+    cols = fr.columns()
+    dg = fr.diagnostics()
+    summary = {
+        "case": case.to_dict(), "c": case.c, "h_inf": case.h, "froude": case.froude_number,
+        "steady": bool(hist.get("reached_steady")) and failure is None,
+        "failure": failure, "kinematic_residual": dg["kinematic_residual"],
+        "flux_nonuniformity": dg["flux_nonuniformity"],
+        "mass_error": fr.mass_error(np.zeros(2), 0.0), "dofs": fr.ndofs,
+        "columns": int(fr.xi.size), "layers": fr.nz,
+        "steps": hist.get("steps"), "t_end_reached": hist.get("t"),
+        "wall_time_s": time.perf_counter() - wall0, "timings": fr.timings,
+        "upstream_alpha": float(cols["alpha"][1]), "upstream_h": float(cols["h"][1]),
+    }
+    if summary["steady"]:
+        H = cols["h"]
+        for a in (1.0, 1.25):
+            summary[f"compare_alpha_{a:g}"] = compare_with_theory(cols["xi"], H, case.theory(a))
+    results.write_table(out / "front_profile.csv",
+                        {"xi": cols["xi"] * case.h, "h": cols["h"] * case.h, "alpha": cols["alpha"],
+                         "q_lab": cols["q_lab"] * case.h * sc["velocity"], "I_mean": cols["I_mean"],
+                         "froude_local": cols["froude_local"]}, comm=comm)
+    if hist.get("t"):
+        results.write_table(out / "history.csv", {k: hist[k] for k in ("t", "dt", "newton", "kinematic_residual",
+                                                                          "flux_nonuniformity", "xi_half", "mass_error")},
+                            comm=comm)
+    results.write_summary(out / "summary.json", summary, comm=comm)
+    if failure:
+        raise SolveError(f"front run did not finish: {failure}; state written to {out}", summary)
+    return summary
