@@ -177,7 +177,7 @@ class TravellingFront:
         self.J_form = compat.form(J, jit=jit)
         self.timings["compile"] = time.perf_counter() - t0
         self.solver = NewtonSolver(self.F_form, self.J_form, self.U, self.bcs,
-                                   options or SolverOptions(rtol=1e-9, atol=1e-7, max_it=30))
+                                   options or SolverOptions(rtol=1e-9, atol=1e-7, max_it=40))
         self.ndofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
         # column-flux probes at the cell mid-lines, Simpson points in s
         self.xi_mid = 0.5 * (self.xi[1:] + self.xi[:-1])
@@ -300,6 +300,65 @@ class TravellingFront:
         out[1:-1] = -(q[1:] - q[:-1]) / width
         return out
 
+    def da_flux_derivatives(self, hf, slope):
+        """∂q/∂h and -∂q/∂h' of the depth-averaged flux q = h(ū - c) at faces (the model used
+        to make the surface update implicit; it does not enter the steady state).
+
+        ū is the quasi-static uniform flow of depth h under the effective slope tan θ - h':
+        ū = (2/5) I(μ) sqrt(φ cos θ) h^{3/2} / (d/h∞), μ = tan θ - h' kept inside the law's
+        range (a preconditioner may be approximate; the FEM flux q is what moves the surface).
+        """
+        r = self.case.rheo
+        lo, hi = r.mu0, r.mu_max
+        mu = np.clip(math.tan(self.case.theta) - slope, lo + 1e-3 * (math.tan(self.case.theta) - lo),
+                     hi - 1e-3 * (hi - math.tan(self.case.theta)) if math.isfinite(hi) else np.inf)
+        I = r.inverse(mu)
+        kb = 0.4 * math.sqrt(self.case.phi * math.cos(self.case.theta)) / self.d_over_h
+        ubar = kb * I * hf**1.5
+        a = 2.5 * ubar - self.c
+        K = hf * kb * hf**1.5 / r.dmu_dI(I)
+        return a, K
+
+    def implicit_increment(self, q, dt):
+        """δh = h^{n+1} - h^n of the linearly implicit column mass balance:
+
+        δh_i/dt + [F_{i+1/2} - F_{i-1/2}]/Δ_i = 0,
+        F_{i+1/2} = q_{i+1/2} + a (δh_i + δh_{i+1})/2 - K (δh_{i+1} - δh_i)/(ξ_{i+1} - ξ_i),
+
+        with q the FEM column flux at the mid-lines and (a, K) the depth-averaged derivatives
+        (`da_flux_derivatives`). The correction vanishes when δh = 0, so the steady state is
+        exactly q uniform; it makes the update implicit for the advection of thin parts
+        (central explicit advection of the film is unstable) and for the slope-driven flux.
+        """
+        from scipy.linalg import solve_banded
+
+        h, xi = self.h, self.xi
+        dxf = np.diff(xi)
+        a, K = self.da_flux_derivatives(0.5 * (h[1:] + h[:-1]), np.diff(h) / dxf)
+        width = 0.5 * (xi[2:] - xi[:-2])
+        m = h.size - 2                       # interior unknowns δh_1 .. δh_{N-1}
+        main = np.ones(m) / dt
+        up = np.zeros(m)
+        lo = np.zeros(m)
+        # face i+1/2 (index f = i) contributes +F to node i and -F to node i+1
+        cf_left = 0.5 * a + K / dxf           # coefficient of δh_i in F_{i+1/2}
+        cf_right = 0.5 * a - K / dxf          # coefficient of δh_{i+1} in F_{i+1/2}
+        k = np.arange(1, h.size - 1)          # node indices
+        # + F_{k+1/2}/Δ_k
+        main += cf_left[k] / width
+        up[:-1] += (cf_right[k] / width)[:-1]
+        # - F_{k-1/2}/Δ_k
+        main -= cf_right[k - 1] / width
+        lo[1:] -= (cf_left[k - 1] / width)[1:]
+        rhs = -(q[k] - q[k - 1]) / width
+        ab = np.zeros((3, m))
+        ab[0, 1:] = up[:-1]
+        ab[1] = main
+        ab[2, :-1] = lo[1:]
+        out = np.zeros_like(h)
+        out[1:-1] = solve_banded((1, 1), ab, rhs)
+        return out
+
     def mass(self) -> float:
         """Σ Δ_i h_i on the dual cells (the quantity the update conserves)."""
         width = np.empty_like(self.h)
@@ -331,16 +390,14 @@ class TravellingFront:
         """Flow at t + dt on the current geometry (FSSA), then the surface by q; returns info."""
         self.k.set_step(dt, dt_prev, scheme)
         self.fssa_dt.value = self.case.fssa * dt
-        if dt_prev:
-            r = dt / dt_prev
-            self.U.x.array[:] = (1 + r) * self.U_n.x.array - r * self.U_nm1.x.array
-        else:
-            self.U.x.array[:] = self.U_n.x.array
+        # initial guess: the previous state. Linear extrapolation in time was tried and fails
+        # more often (measured at Fr = 2: a step it fails at converges from u_n in 21 its).
+        self.U.x.array[:] = self.U_n.x.array
         rep = self.solver.solve(raise_on_failure=True)
         u = self.velocity()
         q = self.column_flux(u)
         dh = self.dh_dt(q)
-        h_new = self.h + dt * dh
+        h_new = self.h + self.implicit_increment(q, dt)
         if np.any(h_new <= 0.2 * self.h_f):
             raise SolveError(f"surface update makes the layer vanish (min h = {h_new.min():.3g})",
                              {"min_h": float(h_new.min())})
