@@ -357,6 +357,9 @@ class TravellingFront:
         ab[2, :-1] = lo[1:]
         out = np.zeros_like(h)
         out[1:-1] = solve_banded((1, 1), ab, rhs)
+        # the fluxes through the end faces, corrections included: the exact mass budget
+        F = q + cf_left * out[:-1] + cf_right * out[1:]
+        self.boundary_flux = (float(F[0]), float(F[-1]))
         return out
 
     def mass(self) -> float:
@@ -451,7 +454,7 @@ class TravellingFront:
             t += dt_n
             n += 1
             dg = self.diagnostics(info["q"])
-            mass_err = self.mass_error(info["q"], dt_n)
+            mass_err = self.mass_error(dt_n)
             for k, v in (("t", t), ("dt", dt_n), ("newton", info["newton"]),
                          ("kinematic_residual", dg["kinematic_residual"]),
                          ("flux_nonuniformity", dg["flux_nonuniformity"]), ("xi_half", dg["xi_half"]),
@@ -467,10 +470,13 @@ class TravellingFront:
         hist.update(steps=n, reached_steady=reached, wall_time=time.perf_counter() - wall0, t=t, dt_prev=dt_prev)
         return hist
 
-    def mass_error(self, q, dt) -> float:
-        """Relative error of the mass balance: mass - (mass0 + ∫(q_in - q_out) dt)."""
-        self._inflow_total = getattr(self, "_inflow_total", 0.0) + dt * (q[0] - q[-1])
-        return (self.mass() - (self.mass0 + self._inflow_total)) / self.mass0
+    def mass_error(self, dt) -> float:
+        """Relative error of the mass budget after a step of length dt:
+        mass - (mass0 + Σ dt (F_in - F_out)), F the end-face fluxes of the last update."""
+        if dt > 0.0:
+            f_in, f_out = self.boundary_flux
+            self._inflow_total = getattr(self, "_inflow_total", 0.0) + dt * (f_in - f_out)
+        return (self.mass() - (self.mass0 + getattr(self, "_inflow_total", 0.0))) / self.mass0
 
     # ------------------------------------------------------------ post-processing
     def columns(self, u=None) -> dict:
@@ -545,7 +551,7 @@ def run_front(case: FrontCase, outdir, comm=MPI.COMM_WORLD, progress=True) -> di
         "steady": bool(hist.get("reached_steady")) and failure is None,
         "failure": failure, "kinematic_residual": dg["kinematic_residual"],
         "flux_nonuniformity": dg["flux_nonuniformity"],
-        "mass_error": fr.mass_error(np.zeros(2), 0.0), "dofs": fr.ndofs,
+        "mass_error": fr.mass_error(0.0), "dofs": fr.ndofs,
         "columns": int(fr.xi.size), "layers": fr.nz,
         "steps": hist.get("steps"), "t_end_reached": hist.get("t"),
         "wall_time_s": time.perf_counter() - wall0, "timings": fr.timings,

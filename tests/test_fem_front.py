@@ -1,0 +1,107 @@
+"""Components of the moving-layer front (the march itself does not reach a steady state yet,
+docs/front.md): exact column fluxes, point location, the implicit surface update, mass
+conservation, and MPI equality. Coarse meshes: a few seconds each."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx")
+from continuum.fem.front import TravellingFront  # noqa: E402
+from continuum.fem.probes import Probe  # noqa: E402
+from continuum.front_case import FrontCase  # noqa: E402
+
+pytestmark = pytest.mark.fem
+COARSE = dict(froude=2.0, dx_front=1.0, dx_max=4.0)
+ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+       "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
+
+
+@pytest.fixture(scope="module")
+def front4():
+    f = TravellingFront(FrontCase(nz=4, **COARSE))
+    f.initial_state()
+    return f
+
+
+def flux_error(f):
+    """Column flux of the interpolated local Bagnold state against h(ū(h) - c), units c h∞."""
+    q = f.column_flux()
+    hm = 0.5 * (f.h[1:] + f.h[:-1])
+    return np.max(np.abs(q - hm * (0.6 * f.bagnold_u(hm, hm) - f.c))) / f.c
+
+
+def test_column_flux_converges_to_the_bagnold_flux(front4):
+    """Simpson on the mid-lines is exact for Q2, so the error is the Q2 interpolation error of
+    (h - z)^{3/2}: it must fall by about 2^2.5 per halving of the layer cells."""
+    e4 = flux_error(front4)
+    f8 = TravellingFront(FrontCase(nz=8, **COARSE))
+    f8.initial_state()
+    e8 = flux_error(f8)
+    assert e4 < 1e-3
+    assert 4.0 < e4 / e8 < 8.0
+
+
+def test_locator_agrees_with_geometric_probe(front4):
+    f = front4
+    u = f.velocity()
+    for i in (3, f.nx // 2, f.nx - 3):
+        hm = 0.5 * (f.h[i] + f.h[i + 1])
+        s = np.linspace(0.05, 0.95, 7)
+        pts = np.column_stack([np.full(7, f.xi_mid[i]), s * hm])
+        a = Probe(f.msh, pts)(u)
+        b = f.locator(u, np.full(7, i), s, pts)
+        assert np.max(np.abs(a - b)) < 1e-13
+
+
+def test_implicit_increment_solves_its_linear_balance(front4):
+    f = front4
+    rng = np.random.default_rng(0)
+    q = rng.standard_normal(f.nx)
+    dt = 0.3
+    d = f.implicit_increment(q, dt)
+    dxf = np.diff(f.xi)
+    a, K = f.da_flux_derivatives(0.5 * (f.h[1:] + f.h[:-1]), np.diff(f.h) / dxf)
+    F = q + a * (d[:-1] + d[1:]) / 2 - K * (d[1:] - d[:-1]) / dxf
+    res = d[1:-1] / dt + (F[1:] - F[:-1]) / (0.5 * (f.xi[2:] - f.xi[:-2]))
+    assert d[0] == d[-1] == 0.0
+    assert np.max(np.abs(res)) < 1e-12 * np.max(np.abs(q)) / dt * 10
+
+
+def test_mass_is_conserved_to_round_off():
+    f = TravellingFront(FrontCase(nz=4, **COARSE))
+    f.initial_state()
+    hist = f.march(0.2, 0.05, 0.05)
+    assert hist["steps"] == 4
+    assert max(abs(m) for m in hist["mass_error"]) < 1e-12
+    # and the surface moved: this is not a trivial check
+    assert np.max(np.abs(f.h - f.initial_height())) > 1e-4
+
+
+SCRIPT = """
+import json, numpy as np
+from mpi4py import MPI
+from continuum.fem.front import TravellingFront
+from continuum.front_case import FrontCase
+f = TravellingFront(FrontCase(nz=4, froude=2.0, dx_front=1.0, dx_max=4.0))
+f.initial_state()
+f.march(0.1, 0.05, 0.05)
+q = f.column_flux()  # collective: every rank calls it
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps({"h": f.h.tolist(), "q": q.tolist()}))
+"""
+
+
+def test_two_ranks_equal_serial():
+    runs = []
+    for cmd in ([sys.executable, "-c", SCRIPT], ["mpirun", "-n", "2", sys.executable, "-c", SCRIPT]):
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=ENV)
+        assert p.returncode == 0, p.stderr[-2000:]
+        runs.append(json.loads([ln for ln in p.stdout.splitlines() if ln.startswith("{")][-1]))
+    for k in ("h", "q"):
+        a, b = np.array(runs[0][k]), np.array(runs[1][k])
+        assert np.max(np.abs(a - b)) < 1e-8 * np.max(np.abs(a))
