@@ -105,3 +105,20 @@ def test_two_ranks_equal_serial():
     for k in ("h", "q"):
         a, b = np.array(runs[0][k]), np.array(runs[1][k])
         assert np.max(np.abs(a - b)) < 1e-8 * np.max(np.abs(a))
+
+
+def test_unfinished_run_is_reported_as_not_steady(tmp_path):
+    """A march that stops at t_end before the criteria are met is written with steady: false."""
+    from continuum.fem.front import run_front
+    from continuum.io.results import read_summary
+
+    case = FrontCase(nz=4, t_end=0.1, dt=0.05, dt_max=0.05, **COARSE)
+    s = run_front(case, tmp_path / "r", progress=False)
+    assert s["steady"] is False and s["failure"] is None
+    disk = read_summary(tmp_path / "r" / "summary.json")
+    for key in ("c", "h_inf", "froude", "steady", "kinematic_residual", "mass_error", "dofs", "wall_time_s"):
+        assert key in disk
+    assert disk["steady"] is False and abs(disk["mass_error"]) < 1e-12
+    assert disk["c"] == pytest.approx(case.c, rel=1e-14)
+    prof = (tmp_path / "r" / "front_profile.csv").read_text().splitlines()[0].split(",")
+    assert prof[:3] == ["xi", "h", "alpha"]

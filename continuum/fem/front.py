@@ -438,6 +438,7 @@ class TravellingFront:
         hist = {k: [] for k in ("t", "dt", "newton", "kinematic_residual", "flux_nonuniformity",
                                 "xi_half", "mass_error")}
         hist["retries"] = 0
+        self.history = hist  # kept on the object so that a failed run can still be written
         reached = False
         wall0 = time.perf_counter()
         while t < t_end - 1e-12:
@@ -467,7 +468,8 @@ class TravellingFront:
             if dg["kinematic_residual"] < steady_tol and dg["flux_nonuniformity"] < flux_tol:
                 reached = True
                 break
-        hist.update(steps=n, reached_steady=reached, wall_time=time.perf_counter() - wall0, t=t, dt_prev=dt_prev)
+        hist.update(steps=n, reached_steady=reached, wall_time=time.perf_counter() - wall0, t_final=t,
+                    dt_prev=dt_prev)
         return hist
 
     def mass_error(self, dt) -> float:
@@ -543,7 +545,9 @@ def run_front(case: FrontCase, outdir, comm=MPI.COMM_WORLD, progress=True) -> di
                         flux_tol=case.flux_tol, callback=cb)
     except SolveError as e:
         failure = str(e)
-        hist = {"reached_steady": False, "steps": None}
+        hist = dict(getattr(fr, "history", {}), reached_steady=False)
+        hist["steps"] = len(hist.get("dt", []))
+        hist["t_final"] = hist["t"][-1] if hist.get("t") else 0.0
     cols = fr.columns()
     dg = fr.diagnostics()
     summary = {
@@ -553,7 +557,7 @@ def run_front(case: FrontCase, outdir, comm=MPI.COMM_WORLD, progress=True) -> di
         "flux_nonuniformity": dg["flux_nonuniformity"],
         "mass_error": fr.mass_error(0.0), "dofs": fr.ndofs,
         "columns": int(fr.xi.size), "layers": fr.nz,
-        "steps": hist.get("steps"), "t_end_reached": hist.get("t"),
+        "steps": hist.get("steps"), "t_reached": hist.get("t_final"),
         "wall_time_s": time.perf_counter() - wall0, "timings": fr.timings,
         "upstream_alpha": float(cols["alpha"][1]), "upstream_h": float(cols["h"][1]),
     }
