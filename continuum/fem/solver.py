@@ -109,7 +109,7 @@ class NewtonSolver:
                 imap = U.function_space.dofmap.index_map
                 bs = U.function_space.dofmap.index_map_bs
                 owned = dofs[dofs < imap.size_local * bs]
-                glob = np.asarray(owned + imap.local_range[0] * bs, dtype=PETSc.IntType)
+                glob = np.sort(np.asarray(owned + imap.local_range[0] * bs, dtype=PETSc.IntType))
                 ises.append((name, PETSc.IS().createGeneral(glob, comm=comm)))
             pc.setFieldSplitIS(*ises)
         ksp.setFromOptions()
