@@ -112,9 +112,18 @@ class BagnoldLayer:
         self.J_form = compat.form(J, jit=jit)
         self._compile_diagnostics(x, jit)
         self.timings["compile"] = time.perf_counter() - t0
+        P_form = None
+        if options is not None and options.linear == "iterative":
+            # Schur preconditioner: the pressure mass matrix weighted by 1/η (η of the current
+            # iterate) in the otherwise empty pressure block of the Jacobian
+            uu, pp = ufl.split(self.U)
+            eta = flow.rheofields(uu, pp, case.rheology, self.k).eta
+            _, pt = ufl.split(ufl.TrialFunction(self.W))
+            _, qt = ufl.split(V)
+            P_form = compat.form(J + pt * qt / eta * self.dx, jit=jit)
         self.solver = NewtonSolver(self.F_form, self.J_form, self.U, self.bcs, options,
                                    splits={"u": np.asarray(self.u_dofs),
-                                           "p": np.asarray(self.p_dofs)})
+                                           "p": np.asarray(self.p_dofs)}, P_form=P_form)
         self.ndofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
         self.reports = []
 

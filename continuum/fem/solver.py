@@ -51,7 +51,7 @@ class SolverOptions:
                       "ksp_gmres_restart": 100,
                       "pc_type": "fieldsplit", "pc_fieldsplit_type": "schur",
                       "pc_fieldsplit_schur_fact_type": "upper",
-                      "pc_fieldsplit_schur_precondition": "selfp",
+                      "pc_fieldsplit_schur_precondition": "a11",
                       "fieldsplit_u_ksp_type": "preonly", "fieldsplit_u_pc_type": "hypre",
                       "fieldsplit_u_pc_hypre_type": "boomeramg",
                       "fieldsplit_p_ksp_type": "preonly", "fieldsplit_p_pc_type": "hypre",
@@ -84,13 +84,17 @@ class NewtonSolver:
     """
 
     def __init__(self, F_form, J_form, U, bcs, options: SolverOptions | None = None,
-                 splits: dict | None = None):
+                 splits: dict | None = None, P_form=None):
         self.options = options or SolverOptions()
         self.F_form, self.J_form, self.U, self.bcs = F_form, J_form, U, bcs
         comm = U.function_space.mesh.comm
         self.comm = comm
         self.b = compat.create_vector(F_form)
         self.A = compat.create_matrix(J_form)
+        # optional preconditioning matrix (e.g. the Jacobian plus a 1/η-weighted pressure mass
+        # matrix in the empty pressure block, the Schur-complement preconditioner of "a11")
+        self.P_form = P_form
+        self.P = compat.create_matrix(P_form) if P_form is not None else None
         self.x = compat.petsc_vec(U).copy()
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(self.options.prefix)
@@ -98,7 +102,7 @@ class NewtonSolver:
         for k, v in self.options.petsc_options().items():
             opts[self.options.prefix + k] = v
         self.snes.setFunction(self._F, self.b)
-        self.snes.setJacobian(self._J, self.A)
+        self.snes.setJacobian(self._J, self.A, self.P)
         self.snes.setFromOptions()
         ksp = self.snes.getKSP()
         if self.options.linear == "iterative" and splits:
@@ -137,6 +141,10 @@ class NewtonSolver:
         A.zeroEntries()
         compat.assemble_matrix(A, self.J_form, self.bcs)
         A.assemble()
+        if self.P is not None:
+            P.zeroEntries()
+            compat.assemble_matrix(P, self.P_form, self.bcs)
+            P.assemble()
         self.times["jacobian"] += time.perf_counter() - t0
         self.n_jacobian += 1
 
