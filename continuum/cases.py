@@ -18,8 +18,22 @@ from continuum.physics.rheology import LAWS, make_rheology
 CELLS = ("quadrilateral", "triangle")
 
 
+class SlopeAndLaw:
+    """θ in radians and the validated `Rheology` of a case with fields theta_deg, rheology,
+    mu0, delta_mu, I0 (shared by the Bagnold and the front cases)."""
+
+    @property
+    def theta(self) -> float:
+        """Slope in radians."""
+        return math.radians(self.theta_deg)
+
+    @property
+    def rheo(self):
+        return make_rheology(self.rheology, self.mu0, self.delta_mu, self.I0)
+
+
 @dataclass(frozen=True)
-class BagnoldCase:
+class BagnoldCase(SlopeAndLaw):
     """Steady or transient uniform flow of a layer of depth ``h`` down a slope ``theta_deg``.
 
     Defaults are case 1 of issue 3: θ = 27°, fractional law (μ0, Δμ, I0) = (0.41, 0.35, 0.38),
@@ -69,15 +83,6 @@ class BagnoldCase:
             raise ParameterError("cell", self.cell, " or ".join(CELLS))
 
     # ------------------------------------------------------------ derived quantities
-    @property
-    def theta(self) -> float:
-        """Slope in radians."""
-        return math.radians(self.theta_deg)
-
-    @property
-    def rheo(self):
-        return make_rheology(self.rheology, self.mu0, self.delta_mu, self.I0)
-
     @property
     def n_x(self) -> int:
         return self.nx if self.nx > 0 else max(1, int(round(self.length_over_h * self.nz)))

@@ -14,6 +14,7 @@ import math
 import warnings
 from dataclasses import asdict, dataclass, fields, replace
 
+from continuum.cases import SlopeAndLaw
 from continuum.errors import ParameterError, require_in, require_positive
 from continuum.physics import bagnold, travelling
 from continuum.physics.front import FrontTheory
@@ -21,7 +22,7 @@ from continuum.physics.rheology import LAWS, make_rheology
 
 
 @dataclass(frozen=True)
-class FrontCase:
+class FrontCase(SlopeAndLaw):
     """A steady flow of depth h_inf ending in a front, over a precursor film of depth h_film."""
 
     theta_deg: float = 27.0
@@ -105,14 +106,6 @@ class FrontCase:
                                  "shorter than the relaxation length to 1% of the depth-averaged front")
 
     # ------------------------------------------------------------ derived
-    @property
-    def theta(self) -> float:
-        return math.radians(self.theta_deg)
-
-    @property
-    def rheo(self):
-        return make_rheology(self.rheology, self.mu0, self.delta_mu, self.I0)
-
     @property
     def h(self) -> float:
         """Upstream depth h∞ (m)."""

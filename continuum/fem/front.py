@@ -293,13 +293,6 @@ class TravellingFront:
             raise SolveError("column flux: a sampling point fell outside the mesh", {})
         return hm * (vals @ self.w_simpson)
 
-    def dh_dt(self, q):
-        """Finite-volume column mass balance on the interior columns (ends fixed)."""
-        out = np.zeros_like(self.h)
-        width = 0.5 * (self.xi[2:] - self.xi[:-2])
-        out[1:-1] = -(q[1:] - q[:-1]) / width
-        return out
-
     def da_flux_derivatives(self, hf, slope):
         """∂q/∂h and -∂q/∂h' of the depth-averaged flux q = h(ū - c) at faces (the model used
         to make the surface update implicit; it does not enter the steady state).
@@ -399,15 +392,15 @@ class TravellingFront:
         rep = self.solver.solve(raise_on_failure=True)
         u = self.velocity()
         q = self.column_flux(u)
-        dh = self.dh_dt(q)
-        h_new = self.h + self.implicit_increment(q, dt)
+        dh = self.implicit_increment(q, dt)
+        h_new = self.h + dh
         if np.any(h_new <= 0.2 * self.h_f):
             raise SolveError(f"surface update makes the layer vanish (min h = {h_new.min():.3g})",
                              {"min_h": float(h_new.min())})
         self.U_nm1.x.array[:] = self.U_n.x.array
         self.U_n.x.array[:] = self.U.x.array
         self.move_surface(h_new, dt)
-        return {"newton": rep["iterations"], "q": q, "dh_dt": dh}
+        return {"newton": rep["iterations"], "q": q, "dh_dt": dh / dt}
 
     # ------------------------------------------------------------ diagnostics
     def diagnostics(self, q=None) -> dict:
@@ -415,7 +408,7 @@ class TravellingFront:
         u = self.velocity()
         q = self.column_flux(u) if q is None else q
         un = self.surface_normal_velocity(u)
-        q_target = self.h[0] * 0.0 + (self.bagnold_mean(1.0) - self.c)
+        q_target = self.bagnold_mean(1.0) - self.c  # h∞ (ū∞ - c), = the film's by the choice of c
         return {"kinematic_residual": float(np.nanmax(np.abs(un[1:-1])) / self.c),
                 "flux_nonuniformity": float((q.max() - q.min()) / self.c),
                 "flux_error": float(np.max(np.abs(q - q_target)) / self.c),
