@@ -118,7 +118,7 @@ def test_upstream_limit_and_precursor_tail():
     dl, a = f.delta, f.a
     Hs = np.array([1e-7, 1e-6])
     rate = np.diff(np.log(Hs)) / np.diff(f.X(Hs))
-    assert float(rate) == pytest.approx(-(1 - dl) / (a * dl), rel=1e-4)
+    assert float(rate[0]) == pytest.approx(-(1 - dl) / (a * dl), rel=1e-4)
     X = np.linspace(-8, 10, 37)
     assert np.all(f.H_of_X(X) > 0)
     assert np.allclose(f.X(f.H_of_X(X)), X, atol=1e-9)
