@@ -1,9 +1,10 @@
 """Case 2 of issue 3: start from rest to the steady Bagnold flow (BDF2), against case 1.
 
 The layer of case 1 (θ = 27°, fractional μ(I), h/d = 25, 64×16 Q2–Q1) starts from rest with
-the lithostatic pressure. Variable-step BDF2 (first step backward Euler), dt from 0.02 growing
-by 3 % per step up to 2 (units sqrt(h/g)); the start-up regularisation ε(t) = ε + 0.1 e^{-t/10}
-(see `BagnoldLayer.run_transient`) is back to the case's ε = 1e-6 by t ≈ 200. The run stops
+the lithostatic pressure. Variable-step BDF2 (first step backward Euler), dt from 0.05 growing
+by 5 % per step up to 2 (units sqrt(h/g)), with the case's ε = 1e-6 throughout (the start-up
+regularisation of `BagnoldLayer.run_transient`, `eps_start`, is not needed with these steps;
+with dt0 = 0.02, growth 3 % Newton stalled near yield, docs/numerics.md). The run stops
 when ||U^{n+1} - U^n|| / (dt ||U||) < 1e-10. Writes results/bagnold_transient/: history.csv
 (t, u_s(t)/u_s exact, distance to the steady solve), approach.png, the final fields,
 profile.csv and summary.json (the time to reach 1 %, 1e-3, 1e-6 of the steady state, and the
@@ -35,7 +36,7 @@ def say(*a):
         print(*a, flush=True)
 
 
-def run(nz=16, dt=0.02, growth=1.03, dt_max=2.0, t_end=1500.0, eps_start=0.1,
+def run(nz=16, dt=0.05, growth=1.05, dt_max=2.0, t_end=1500.0, eps_start=None,
         eps_time=10.0, steady_tol=1e-10, scheme="bdf2", outdir=None, comm=COMM):
     case = dataclasses.replace(BagnoldCase(), nz=nz)
     lay = BagnoldLayer(case, comm)
