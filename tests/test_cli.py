@@ -109,3 +109,29 @@ def test_malformed_csv(tmp_path):
     r = cli("rheometry", str(bad), "--theta", "27", "--h-inf", "1e-2", "--u0", "0.1", "--d", "2e-4")
     assert r.returncode == 2 and "missing column(s) h" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("extra,needle", [
+    (["--theta", "20"], "theta = 20: valid range is (22.29°, 37.23°)"),
+    (["--h-inf=-0.01"], "h_inf = -0.01"),
+    (["--d", "0.0"], "d = 0"),
+])
+def test_simulate_bad_input_before_any_compilation(tmp_path, extra, needle):
+    case = tmp_path / "c.toml"
+    case.write_text("[front]\nfroude = 2.0\n")
+    r = cli("simulate", str(case), "--out", str(tmp_path / "o"), *extra)
+    assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "o").exists()  # nothing ran
+
+
+def test_simulate_case_file_errors(tmp_path):
+    case = tmp_path / "c.toml"
+    case.write_text("[front]\nfroude = 2.0\nh_film_over_d = 40.0\n")
+    r = cli("simulate", str(case), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "h_film_over_d = 40" in r.stderr
+    case.write_text("[front]\nfroud = 2.0\n")
+    r = cli("simulate", str(case), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "froud" in r.stderr
+    case.write_text("[front\n")
+    r = cli("simulate", str(case), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "not valid TOML" in r.stderr
