@@ -37,7 +37,7 @@ from mpi4py import MPI
 
 from continuum.errors import SolveError
 from continuum.fem import compat, flow
-from continuum.fem.solver import NewtonSolver, SolverOptions
+from continuum.fem.solver import NewtonSolver, SolverOptions, solve_with_halving
 from continuum.front_case import FrontCase
 from continuum.physics import bagnold
 
@@ -435,16 +435,10 @@ class TravellingFront:
         reached = False
         wall0 = time.perf_counter()
         while t < t_end - 1e-12:
-            dt_n = min(dt, t_end - t)
-            for attempt in range(max_halvings + 1):
-                try:
-                    info = self.step(dt_n, dt_prev, "bdf2" if dt_prev else "be")
-                    break
-                except SolveError:
-                    if attempt == max_halvings:
-                        raise
-                    dt_n *= 0.5
-                    hist["retries"] += 1
+            info, dt_n, retries = solve_with_halving(
+                lambda h: self.step(h, dt_prev, "bdf2" if dt_prev else "be"), min(dt, t_end - t),
+                max_halvings)
+            hist["retries"] += retries
             t += dt_n
             n += 1
             dg = self.diagnostics(info["q"])

@@ -37,7 +37,7 @@ from continuum.cases import BagnoldCase
 from continuum.errors import ParameterError, SolveError
 from continuum.fem import compat, flow
 from continuum.fem.probes import Probe, gauss_line
-from continuum.fem.solver import NewtonSolver, SolverOptions
+from continuum.fem.solver import NewtonSolver, SolverOptions, solve_with_halving
 from continuum.physics import bagnold
 
 MESH_SCRIPT = Path(__file__).resolve().parents[2] / "meshes" / "layer.py"
@@ -257,8 +257,7 @@ class BagnoldLayer:
         t0 = time.perf_counter()
         converged_to_steady = False
         while t < t_end - 1e-12:
-            dt_n = min(dt, t_end - t)
-            for attempt in range(max_halvings + 1):
+            def attempt(dt_n):
                 # initial guess: linear extrapolation from the two previous levels
                 if dt_prev:
                     r = dt_n / dt_prev
@@ -268,14 +267,10 @@ class BagnoldLayer:
                 if eps_start:
                     self.k.eps_gamma.value = eps_case + eps_start * math.exp(
                         -(t + dt_n) / eps_time)
-                try:
-                    rep = self.step(dt_n, dt_prev, scheme if n > 0 else "be")
-                    break
-                except SolveError:
-                    if attempt == max_halvings:
-                        raise
-                    dt_n *= 0.5
-                    hist["retries"] += 1
+                return self.step(dt_n, dt_prev, scheme if n > 0 else "be")
+
+            rep, dt_n, retries = solve_with_halving(attempt, min(dt, t_end - t), max_halvings)
+            hist["retries"] += retries
             t += dt_n
             n += 1
             du = self.U.x.array - self.U_n.x.array

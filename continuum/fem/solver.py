@@ -194,3 +194,15 @@ class NewtonSolver:
         self.A.destroy()
         self.b.destroy()
         self.x.destroy()
+
+
+def solve_with_halving(attempt, dt: float, max_halvings: int):
+    """Call ``attempt(dt)`` (one time step); on `SolveError` halve dt and retry, at most
+    ``max_halvings`` times, then re-raise. Returns (result, dt used, number of retries)."""
+    for retry in range(max_halvings + 1):
+        try:
+            return attempt(dt), dt, retry
+        except SolveError:
+            if retry == max_halvings:
+                raise
+            dt *= 0.5

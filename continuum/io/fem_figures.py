@@ -43,15 +43,7 @@ def convergence_figure(path, series: dict, xlabel: str, ylabel: str, title: str,
         x, y = next(iter(series.values()))
         x = np.asarray(x, float)
         ax.loglog(x, y[0] * (x / x[0]) ** ref_slope, "k--", label=f"slope {ref_slope:g}")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _finish(plt, fig, ax, path, xlabel, ylabel, title)
 
 
 def semilogx_figure(path, series: dict, xlabel: str, ylabel: str, title: str,
@@ -62,15 +54,7 @@ def semilogx_figure(path, series: dict, xlabel: str, ylabel: str, title: str,
         (ax.loglog if logy else ax.semilogx)(x, y, "o-", label=name)
     if hline is not None:
         ax.axhline(hline, color="k", ls="--", label="discretisation error")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _finish(plt, fig, ax, path, xlabel, ylabel, title)
 
 
 def transient_figure(path, t, surface_ratio, distance, profiles, title: str) -> Path:
@@ -90,6 +74,19 @@ def transient_figure(path, t, surface_ratio, distance, profiles, title: str) -> 
     ax[2].set_ylabel("z / h")
     ax[2].legend(fontsize=7)
     fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def _finish(plt, fig, ax, path, xlabel, ylabel, title) -> Path:
+    """Labels, grid and legend of a log-axes figure, then save and close it."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
