@@ -433,7 +433,6 @@ def run_steady(case: BagnoldCase, outdir=None, comm=MPI.COMM_WORLD,
     A solve that fails still writes what it has (``converged: false``) before the SolveError
     is raised again.
     """
-    from continuum.errors import SolveError
     t0 = time.perf_counter()
     layer = layer or BagnoldLayer(case, comm, options)
     t_setup = time.perf_counter() - t0
