@@ -1,0 +1,536 @@
+r"""Two-phase μ(I) front on a fixed mesh in the front's frame: grains under a light fluid, level set.
+
+The alternative the moving-layer issue names for the seed's regime (Fr ≳ 1), where a surface
+mesh cannot carry the nose and where a precursor film forces a hydraulic jump at the toe
+(docs/front.md): the bed ahead of the front is dry, and the grain region is {φ > 0} for a level
+set φ advected by the flow.
+
+Nondimensional (scales of `FrontCase.scales`: h∞, sqrt(g h∞), ρ_b g h∞). In the frame
+ξ = x - c t, on the rectangle Ω = (ξ0, ξ1) × (0, Z):
+
+    ρ(φ) (∂u/∂t + (u·∇)u) = -∇p + ∇·(2 η D) + ρ(φ) ĝ,   ∇·u = 0,
+    ρ(φ) = r + (1 - r) H(φ),   η = (1 - H) η_a + H(φ) μ(I) p₊ / |γ̇|_ε,                  (1)
+    ∂φ/∂t + u·∇φ = 0,                                                             (2)
+
+with H the smoothed Heaviside of half-width w cells (``ls_width``), r = ρ_a/ρ_b and η_a the
+light fluid's density ratio and viscosity (``rho_ratio``, ``eta_air``): the light fluid stands
+for the air and its effect on the grains is measured (Bagnold under air, tests). The μ(I) part
+is `flow.rheofields`, the same expressions as the single-phase solver.
+
+Boundaries: the rough bed moves at -c (no slip in the lab frame), the top z = Z is open,
+ahead (ξ1) the air enters at -c (at rest in the lab); upstream (ξ0) the grains (z ≤ 1) bring the
+Bagnold profile minus c (depth h∞), the air above leaves through an open boundary loaded with
+its hydrostatic pressure. With a dry bed the steady front needs zero net grain flux, so
+c = ū (the Bagnold mean velocity of the regularised law at h∞): no parameter to choose.
+
+Level set: Q1, SUPG, Crank–Nicolson, weak inflow values (h∞ - z upstream, air ahead);
+geometric re-initialisation every ``reinit_every`` steps (distance to the zero contour,
+marching squares on the quadrilaterals, segments gathered on every rank). The contact line on
+the no-slip bed moves by the re-initialisation only: a grid-scale slip, whose effect is
+measured by mesh refinement.
+
+Depth-averaged quantities of the simulation: column depth h(ξ) = ∫ H(φ) dz, flux
+q(ξ) = ∫ H(φ) u dz, lab-frame shape factor α(ξ) = h ∫H (u + c)² dz / (∫H (u + c) dz)².
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem, mesh
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from continuum.errors import ParameterError, SolveError, require_positive
+from continuum.fem import compat, flow
+from continuum.fem.probes import Probe, gauss_line
+from continuum.fem.solver import NewtonSolver, SolverOptions
+from continuum.front_case import FrontCase
+from continuum.physics import bagnold
+from continuum.physics.twophase import distance_to_segments, graded_nodes, zero_contour
+from continuum.physics.twophase import heaviside as heaviside_np
+
+
+@dataclass(frozen=True)
+class TwoPhaseSettings:
+    """Numerical settings of the two-phase front (lengths in h∞, times in h∞/sqrt(g h∞))."""
+
+    length_up: float = 40.0     # upstream of the initial H = 1/2 point
+    length_down: float = 6.0    # downstream of it
+    height: float = 1.5         # Z
+    dx_front: float = 0.25
+    dx_max: float = 1.0
+    refine_up: float = 8.0      # the uniform dx_front region extends this far behind H = 1/2
+    nz: int = 10                # cells per h∞ vertically
+    rho_ratio: float = 0.01
+    eta_air: float = 1e-3
+    ls_width: float = 1.0       # half-width of H in cells (dz units)
+    reinit_every: int = 5
+    phi_cap: float = 0.5        # the level set is the distance truncated at ±phi_cap (h∞)
+    contact_slip: float = 1.0   # δ_cl in cells: the level set moves with u(ξ, δ_cl) below δ_cl
+    volume_correction: bool = False  # shift φ at each re-initialisation to the grain volume
+                                     # the boundary fluxes give (the defect is reported)
+    initial_alpha: float = 1.0  # initial shape: the seed's front with this α (1: finite tip)
+    quadrature_degree: int = 4
+
+    def __post_init__(self):
+        for name in ("length_up", "length_down", "height", "dx_front", "dx_max", "refine_up",
+                     "rho_ratio", "eta_air", "ls_width"):
+            require_positive(name, getattr(self, name))
+        if self.height <= 1.0:
+            raise ParameterError("height", self.height, "(1, inf) h_inf", "the air layer must cover the flow")
+        if self.dx_front > self.dx_max:
+            raise ParameterError("dx_front", self.dx_front, f"(0, dx_max = {self.dx_max:g}]")
+        for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1)):
+            v = getattr(self, name)
+            if not isinstance(v, int) or v < lo:
+                raise ParameterError(name, v, f"integers >= {lo}")
+
+
+def heaviside(phi, w):
+    """Smoothed Heaviside: 0 for φ < -w, 1 for φ > w, (1 + φ/w + sin(πφ/w)/π)/2 between."""
+    s = 0.5 * (1.0 + phi / w + ufl.sin(math.pi * phi / w) / math.pi)
+    return ufl.conditional(ufl.lt(phi, -w), 0.0, ufl.conditional(ufl.gt(phi, w), 1.0, s))
+
+
+def heaviside_integral(s, w):
+    """G(s) = ∫_{-w}^{s} H in UFL (`continuum.physics.twophase.heaviside_integral`)."""
+    mid = 0.5 * ((s + w) + (s * s - w * w) / (2.0 * w) - (w / math.pi**2) * (ufl.cos(math.pi * s / w) + 1.0))
+    return ufl.conditional(ufl.lt(s, -w), 0.0, ufl.conditional(ufl.gt(s, w), s, mid))
+
+
+class _FrozenPressureNewton(NewtonSolver):
+    """Newton whose Jacobian form reads the current pressure from ``p_frozen``."""
+
+    def _J(self, snes, x, A, P):
+        x.copy(compat.petsc_vec(self.U))
+        self.U.x.scatter_forward()
+        self.p_frozen.x.array[:] = self.U.x.array[self.p_map]
+        self.p_frozen.x.scatter_forward()
+        super()._J(snes, x, A, P)
+
+
+class TwoPhaseFront:
+    """Mesh, forms, solvers and diagnostics of the two-phase front of one `FrontCase`."""
+
+    def __init__(self, case: FrontCase, settings: TwoPhaseSettings | None = None,
+                 comm=MPI.COMM_WORLD, options: SolverOptions | None = None,
+                 jacobian: str = "exact", layer: bool = False):
+        self.case, self.s, self.comm = case, settings or TwoPhaseSettings(), comm
+        self.layer = layer
+        s = self.s
+        self.theta = case.theta
+        self.d_over_h = case.d / case.h
+        self.rheo = case.rheo
+        # c = ū of the regularised law is the exact steady speed with a dry bed; ū here is the
+        # exact one (ε = 1e-5 changes it by < 1e-6 relative, measured by the layer issue)
+        self.c = bagnold.mean_velocity(1.0, self.theta, self.d_over_h, self.rheo, case.phi, g=1.0)
+        self.theory0 = case.theory(s.initial_alpha)
+        xs = graded_nodes(-s.length_up, -s.refine_up, s.length_down, s.dx_front, s.dx_max)
+        if layer:   # the verification layer (lab frame, uniform cells over [0, length_down])
+            self.c = 0.0
+            xs = np.linspace(0.0, s.length_down, int(round(s.length_down / s.dx_front)) + 1)
+        nzc = int(round(s.height * s.nz))
+        zs = np.linspace(0.0, s.height, nzc + 1)
+        self.xs, self.zs = xs, zs
+        msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([len(xs) - 1.0, float(nzc)])],
+                                    [len(xs) - 1, nzc], mesh.CellType.quadrilateral)
+        X = msh.geometry.x
+        X[:, 0] = np.interp(X[:, 0], np.arange(len(xs)), xs)
+        X[:, 1] = np.interp(X[:, 1], np.arange(nzc + 1), zs)
+        self.msh = msh
+        self.W = compat.taylor_hood_space(msh, 2)
+        self.L = compat.scalar_space(msh, 1)
+        self.U, self.U_n, self.U_nm1 = (fem.Function(self.W) for _ in range(3))
+        self.phi, self.phi_n = fem.Function(self.L, name="phi"), fem.Function(self.L)
+        self.k = flow.FlowConstants.create(msh)
+        k = self.k
+        k.gravity.value[:] = (math.sin(self.theta), -math.cos(self.theta))
+        k.d_over_h.value = self.d_over_h
+        k.phi.value = case.phi
+        k.set_rheology(self.rheo)
+        k.eps_gamma.value = case.eps_gamma
+        k.delta_p.value = case.delta_p
+        self.w = compat.constant(msh, s.ls_width / s.nz)
+        self.r = compat.constant(msh, s.rho_ratio)
+        self.eta_a = compat.constant(msh, s.eta_air)
+        self.dt_c = compat.constant(msh, 0.05)
+        self.dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": s.quadrature_degree})
+        self._facets()
+        self._flow_forms(options, jacobian)
+        self._levelset_forms()
+        self._columns()
+        self.t = 0.0
+        self.history = []
+
+    # ------------------------------------------------------------ set-up
+    def _facets(self):
+        msh, s = self.msh, self.s
+        fdim = msh.topology.dim - 1
+        x0, x1, Z = self.xs[0], self.xs[-1], s.height
+        tol = 1e-9
+        self.facets = {
+            "bed": mesh.locate_entities_boundary(msh, fdim, lambda x: np.isclose(x[1], 0.0)),
+            "top": mesh.locate_entities_boundary(msh, fdim, lambda x: np.isclose(x[1], Z)),
+            "down": mesh.locate_entities_boundary(msh, fdim, lambda x: np.isclose(x[0], x1)),
+            "in_grain": mesh.locate_entities_boundary(
+                msh, fdim, lambda x: np.isclose(x[0], x0) & (x[1] <= 1.0 + tol)),
+            "in_air": mesh.locate_entities_boundary(
+                msh, fdim, lambda x: np.isclose(x[0], x0) & (x[1] >= 1.0 - tol)),
+        }
+        if self.layer:
+            self.facets["in_grain"] = mesh.locate_entities_boundary(
+                msh, fdim, lambda x: np.isclose(x[0], x0) | np.isclose(x[0], x1))
+            self.facets["down"] = self.facets["in_air"] = np.zeros(0, dtype=np.int32)
+        tags = {"bed": 1, "top": 2, "down": 3, "in_grain": 4, "in_air": 5}
+        ent = np.concatenate([self.facets[n] for n in tags])
+        val = np.concatenate([np.full(len(self.facets[n]), tags[n]) for n in tags])
+        ent, first = np.unique(ent, return_index=True)
+        self.ft = compat.meshtags(msh, fdim, ent, val[first])
+        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=self.ft)
+        self.tags = tags
+
+    def bagnold_u(self, z):
+        """Front-frame inflow velocity: the Bagnold profile (depth 1) minus c."""
+        return bagnold.velocity_profile(np.clip(z, 0.0, 1.0), 1.0, self.theta, self.d_over_h,
+                                        self.rheo, self.case.phi, g=1.0) - self.c
+
+    def _flow_forms(self, options, jacobian="frozen-p"):
+        msh, W, k, s = self.msh, self.W, self.k, self.s
+        fdim = msh.topology.dim - 1
+        V0, _ = W.sub(0).collapse()
+        self.V0 = V0
+        c = self.c
+        bcs = []
+        # bed and downstream inflow: (-c, 0)
+        ub = fem.Function(V0)
+        ub.interpolate(lambda x: np.vstack([np.full(x.shape[1], -c), np.zeros(x.shape[1])]))
+        for name in ("bed", "down"):
+            dofs = compat.locate_dofs_topological((W.sub(0), V0), fdim, self.facets[name])
+            bcs.append(fem.dirichletbc(ub, dofs, W.sub(0)))
+        if self.layer:
+            # ends: no cross-flow w = 0 and (below) the exact normal traction of the layer
+            V01, _ = W.sub(0).sub(1).collapse()
+            dofs = compat.locate_dofs_topological((W.sub(0).sub(1), V01), fdim,
+                                                  self.facets["in_grain"])
+            bcs = [bcs[0], fem.dirichletbc(fem.Function(V01), dofs, W.sub(0).sub(1))]
+        # upstream grains: Bagnold minus c
+        uin = fem.Function(V0)
+        uin.interpolate(lambda x: np.vstack([self.bagnold_u(x[1]), np.zeros(x.shape[1])]))
+        dofs = compat.locate_dofs_topological((W.sub(0), V0), fdim, self.facets["in_grain"])
+        if not self.layer:
+            bcs.append(fem.dirichletbc(uin, dofs, W.sub(0)))
+        self.bcs = bcs
+        self.u_bed = ub
+
+        U, V = self.U, ufl.TestFunction(W)
+        u, p = ufl.split(U)
+        v, q = ufl.split(V)
+        u_n, _ = ufl.split(self.U_n)
+        u_nm1, _ = ufl.split(self.U_nm1)
+        H = heaviside(self.phi, self.w)
+        rho = self.r + (1.0 - self.r) * H
+        rf = flow.rheofields(u, p, self.case.rheology, k)
+        eta = (1.0 - H) * self.eta_a + H * rf.eta
+        dudt = k.inv_dt * (k.a0 * u + k.a1 * u_n + k.a2 * u_nm1)
+        x = ufl.SpatialCoordinate(msh)
+        n = ufl.FacetNormal(msh)
+        # p is the pressure relative to the air's hydrostatic state (∇p_a = r ĝ): the weight
+        # term is then (ρ - r) ĝ and air at rest is an exact solution with traction-free open
+        # boundaries (without it the air layer accelerates down the slope: measured)
+        F = (rho * ufl.inner(dudt + ufl.dot(ufl.grad(u), u), v)
+             + 2.0 * eta * ufl.inner(flow.strain_rate(u), flow.strain_rate(v))
+             - p * ufl.div(v) - q * ufl.div(u) - (rho - self.r) * ufl.inner(k.gravity, v)) * self.dx
+        # open boundaries (the air above the inflow, the top): traction-free, with a backflow
+        # stabilisation (inflow through an open boundary adds no energy)
+        # (smoothed |u·n|: the kink of abs() at u·n = 0 stalls Newton where the top is at rest)
+        un_minus = 0.5 * (ufl.dot(u, n) - ufl.sqrt(ufl.dot(u, n) ** 2 + 1e-6))
+        for tag in (self.tags["in_air"], self.tags["top"]):
+            F -= 0.5 * rho * un_minus * ufl.inner(u, v) * self.ds(tag)
+        if self.layer:
+            p_end = (1.0 - self.r) * math.cos(self.theta) * heaviside_integral(1.0 - x[1], self.w)
+            F += p_end * ufl.inner(n, v) * self.ds(self.tags["in_grain"])
+        self.rf, self.H, self.eta = rf, H, eta
+        jit = {"cffi_extra_compile_args": ["-O2"]}
+        self.F_form = compat.form(F, jit=jit)
+        # Jacobian with the pressure in η frozen (Picard in p, Newton in u): the exact tangent's
+        # ∂η/∂p is ill-conditioned in the interface band, where p₊ → 0 under a sheared air
+        # layer and I → ∞ (measured: the first Newton step of the exact tangent is O(50)).
+        self.p_frozen = fem.Function(self.W.sub(1).collapse()[0])
+        rf_J = flow.rheofields(u, self.p_frozen, self.case.rheology, k)
+        eta_J = (1.0 - H) * self.eta_a + H * rf_J.eta
+        FJ = F + 2.0 * (eta_J - eta) * ufl.inner(flow.strain_rate(u), flow.strain_rate(v)) * self.dx
+        self.J_form = compat.form(flow.jacobian(FJ if jacobian == "frozen-p" else F, U), jit=jit)
+        self.solver = _FrozenPressureNewton(self.F_form, self.J_form, U, bcs,
+                                            options or SolverOptions(max_it=25))
+        self.solver.p_frozen = self.p_frozen
+        self.solver.p_map = np.asarray(self.W.sub(1).collapse()[1])
+        self.jacobian_kind = jacobian
+
+    def _levelset_forms(self):
+        msh, L = self.msh, self.L
+        phi, psi = ufl.TrialFunction(L), ufl.TestFunction(L)
+        # the advecting velocity: the flow's, except below z = δ_cl where it is the flow's at
+        # δ_cl (same ξ): without it the bed's -c drags the air under the nose (an air film
+        # lubricates the grains: measured); the flow itself keeps no slip
+        self.u_ls = fem.Function(self.V0)
+        Xv = self.V0.tabulate_dof_coordinates()[:, :2]
+        dcl = self.s.contact_slip / self.s.nz
+        # only in the front region: at the inflow the level set carries the flow's own flux
+        low = np.nonzero((Xv[:, 1] < dcl - 1e-12) & (Xv[:, 0] > -self.s.refine_up))[0]
+        src = np.full(len(low), -1)
+        key = {(round(x, 9), round(z, 9)): i for i, (x, z) in enumerate(Xv)}
+        for j, i in enumerate(low):
+            src[j] = key.get((round(Xv[i, 0], 9), round(dcl, 9)), -1)
+        if np.any(src < 0):
+            raise ParameterError("contact_slip", self.s.contact_slip, "multiples of 1/2 (Q2 node rows)")
+        self._ls_low, self._ls_src = low, src
+        u = self.u_ls
+        dt = self.dt_c
+        hcell = ufl.CellDiameter(msh)
+        unorm = ufl.sqrt(ufl.dot(u, u) + 1e-12)
+        tau = 1.0 / ufl.sqrt((2.0 / dt) ** 2 + (2.0 * unorm / hcell) ** 2)
+        mid = 0.5 * (phi + self.phi_n)
+        R = (phi - self.phi_n) / dt + ufl.dot(u, ufl.grad(mid))
+        n = ufl.FacetNormal(msh)
+        un = ufl.dot(u, n)
+        inflow = 0.5 * (abs(un) - un)          # |u·n| where u·n < 0
+        x = ufl.SpatialCoordinate(msh)
+        cap = self.s.phi_cap
+        g_up = ufl.max_value(ufl.min_value(1.0 - x[1], cap), -cap)
+        g_down = -cap + 0.0 * x[1]
+        dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": 4})
+        a_all = R * (psi + tau * ufl.dot(u, ufl.grad(psi))) * dx
+        for tag, g in ((self.tags["in_grain"], g_up), (self.tags["in_air"], g_up),
+                       (self.tags["down"], g_down)):
+            a_all += inflow * (mid - g) * psi * self.ds(tag)
+        self.ls_a = compat.form(ufl.lhs(a_all))
+        self.ls_L = compat.form(ufl.rhs(a_all))
+        self.ls_A = compat.create_matrix(self.ls_a)
+        self.ls_b = compat.create_vector(self.ls_L)
+        ksp = PETSc.KSP().create(self.comm)
+        ksp.setOperators(self.ls_A)
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType("mumps")
+        self.ls_ksp = ksp
+        # grain volume and the band's largest interface speed
+        dxq = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": 4})
+        self.volume_form = compat.form(self.H * dxq)
+        self.band_form = compat.form(ufl.derivative(self.H, self.phi, compat.constant(msh, 1.0)) * dxq)   # dV/dδ
+        u_flow = ufl.split(self.U)[0]
+        self.flux_form = compat.form(self.H * ufl.dot(u_flow, n) * ufl.ds)          # grains out
+
+    def _columns(self):
+        """Gauss points on vertical lines at the mid-points of the cell columns."""
+        xm = 0.5 * (self.xs[1:] + self.xs[:-1])
+        zg, wg = gauss_line(self.zs, 4)
+        pts = np.array([[x, z] for x in xm for z in zg])
+        self.col_x, self.col_z, self.col_w = xm, zg, wg
+        self.probe = Probe(self.msh, pts)
+
+    # ------------------------------------------------------------ state
+    def initial_height(self, xi):
+        """The seed's front (α = initial_alpha), H = 1/2 at ξ = 0, raised to exactly 1 over the
+        first 3 h∞ so that it meets the inflow."""
+        th = self.theory0
+        X05 = float(th.X(0.5))
+        xi = np.asarray(xi, dtype=float)
+        H = np.asarray(th.H_of_X(xi * th.slope_excess + X05))
+        r = np.clip((xi - self.xs[0]) / 3.0, 0.0, 1.0)
+        return 1.0 - (1.0 - H) * r * r * (3.0 - 2.0 * r)
+
+    def initial_state(self):
+        """φ = h(ξ) - z (re-initialised), velocity c (f_B(z/h) - 1) in the grains (every column
+        moving with the front), a Couette profile from the grains' surface velocity to -c at the
+        top in the air, hydrostatic pressure."""
+        c, Z = self.c, self.s.height
+        h_of = self.initial_height
+        # dry bed ahead of the tip: φ < 0 there (h - z would vanish on the whole bed)
+        xi = np.linspace(self.xs[0], self.xs[-1], 4001)
+        wet = h_of(xi) > 1e-3
+        xi_tip = float(xi[wet].max())
+        self.phi.interpolate(lambda x: np.where(x[0] < xi_tip, h_of(x[0]) - x[1],
+                                                -np.hypot(x[0] - xi_tip, x[1]) - 1e-3))
+        self.reinitialise()
+
+        def u0(x):
+            h = np.maximum(h_of(x[0]), 1e-6)
+            s = np.clip(x[1] / h, 0.0, 1.0)
+            f = (5.0 / 3.0) * (1.0 - (1.0 - s) ** 1.5)   # Bagnold shape, mean 1
+            us = np.where(h > 1e-3, c * (5.0 / 3.0 - 1.0), -c)
+            air = us + (-c - us) * np.clip((x[1] - h) / (Z - h), 0.0, 1.0)
+            u = np.where(x[1] < h, c * (f - 1.0), air)
+            return np.vstack([u, np.zeros(x.shape[1])])
+
+        tmp = fem.Function(self.V0)
+        tmp.interpolate(u0)
+        self.U.sub(0).interpolate(tmp)
+        # hydrostatic pressure: η = μ p₊/|γ̇| needs it from the first Newton iterate
+        cth, r = math.cos(self.theta), self.s.rho_ratio
+        self.U.sub(1).interpolate(lambda x: (1.0 - r) * cth * np.maximum(h_of(x[0]) - x[1], 0.0))
+        self.U.x.scatter_forward()
+        self.U_n.x.array[:] = self.U.x.array
+        self.U_nm1.x.array[:] = self.U.x.array
+        self.phi_n.x.array[:] = self.phi.x.array
+        self.V_target = self.V0 = self.volume()
+        self.volume_defect, self.shift = 0.0, 0.0
+
+    def initial_layer(self):
+        """The verification layer's start: φ = 1 - z, the Bagnold profile below the interface
+        and its surface velocity above, the exact layer pressure (1 - r) cos θ G(1 - z)."""
+        from continuum.physics.twophase import heaviside_integral as G
+        self.phi.interpolate(lambda x: 1.0 - x[1])
+        ub = lambda z: bagnold.velocity_profile(np.clip(z, 0.0, 1.0), 1.0, self.theta,  # noqa: E731
+                                                self.d_over_h, self.rheo, self.case.phi, g=1.0)
+        tmp = fem.Function(self.V0)
+        tmp.interpolate(lambda x: np.vstack([ub(x[1]), np.zeros(x.shape[1])]))
+        self.U.sub(0).interpolate(tmp)
+        w, r = compat.constant_value(self.w), self.s.rho_ratio
+        self.U.sub(1).interpolate(lambda x: (1.0 - r) * math.cos(self.theta) * G(1.0 - x[1], w))
+        self.U.x.scatter_forward()
+        for f in (self.U_n, self.U_nm1):
+            f.x.array[:] = self.U.x.array
+        self.phi_n.x.array[:] = self.phi.x.array
+
+    def march_to_steady(self, dt0: float = 0.05, growth: float = 1.5, dt_max: float = 50.0,
+                        tol: float = 1e-9, max_steps: int = 200) -> dict:
+        """Backward-Euler pseudo-time steps of the flow alone (φ fixed) until max|Δu|/Δt < tol:
+        the steady layer's Newton problem has a near-corner stress in the band (grains at yield
+        under a vanishing pressure), where the time derivative's mass term is needed."""
+        dt, n, change = dt0, 0, np.inf
+        while n < max_steps:
+            n += 1
+            self.k.set_step(dt, None, "be")
+            rep = self.solver.solve()
+            change = self.comm.allreduce(float(np.abs(self.U.x.array - self.U_n.x.array).max()),
+                                         op=MPI.MAX) / dt
+            self.U_n.x.array[:] = self.U.x.array
+            if change < tol:
+                break
+            dt = min(dt * growth, dt_max)
+        return {"steps": n, "rate": change, "converged": change < tol, "last": rep}
+
+    def reinitialise(self):
+        """φ ← signed distance to its zero contour (sign kept)."""
+        L = self.L
+        dm = L.dofmap.list
+        dm = np.asarray(dm) if compat.NEW_API else dm.array.reshape(-1, 4)
+        n_owned = compat.num_owned_cells(self.msh)
+        xyz = L.tabulate_dof_coordinates()[:, :2]
+        cells = dm[:n_owned]
+        segs = zero_contour(xyz[cells], self.phi.x.array[cells])
+        allsegs = np.concatenate([sg for sg in self.comm.allgather(segs) if len(sg)] or [np.zeros((0, 2, 2))])
+        dist = distance_to_segments(xyz, allsegs)
+        sign = np.sign(self.phi.x.array)
+        dist = np.where(np.isfinite(dist), dist, np.abs(self.phi.x.array))
+        # a narrow-band distance: truncated at ±phi_cap (≫ the band half-width w), so that the
+        # inflow values and the far field agree (an untruncated -36 next to the inflow's value
+        # made SUPG overshoot above zero at the outlet: spurious grains, measured)
+        self.phi.x.array[:] = sign * np.minimum(dist, self.s.phi_cap)
+        self.phi.x.scatter_forward()
+
+    # ------------------------------------------------------------ stepping
+    def volume(self) -> float:
+        return self.comm.allreduce(fem.assemble_scalar(self.volume_form), op=MPI.SUM)
+
+    def boundary_flux(self) -> float:
+        """Grain volume leaving Ω per unit time, ∫ H(φ) u·n ds."""
+        return self.comm.allreduce(fem.assemble_scalar(self.flux_form), op=MPI.SUM)
+
+    def correct_volume(self, target: float, tol: float = 1e-12, max_it: int = 20) -> float:
+        """Shift φ by the constant δ that makes ∫H(φ + δ) = target (a uniform normal shift of
+        the interface); returns δ. The level set's own defect is this δ, reported."""
+        total = 0.0
+        for _ in range(max_it):
+            r = self.volume() - target
+            if abs(r) <= tol * max(abs(target), 1.0):
+                break
+            dV = self.comm.allreduce(fem.assemble_scalar(self.band_form), op=MPI.SUM)
+            step = -r / dV
+            self.phi.x.array[:] += step
+            total += step
+        return total
+
+    def advect(self, dt):
+        self.dt_c.value = dt
+        self.u_ls.interpolate(self.U.sub(0))
+        a = self.u_ls.x.array.reshape(-1, 2)
+        a[self._ls_low, 0] = a[self._ls_src, 0]   # the streamwise component only: w = 0 on the bed
+        self.u_ls.x.scatter_forward()
+        A, b = self.ls_A, self.ls_b
+        A.zeroEntries()
+        compat.assemble_matrix(A, self.ls_a, [])
+        A.assemble()
+        with b.localForm() as bl:
+            bl.set(0.0)
+        compat.assemble_vector(b, self.ls_L)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        self.ls_ksp.setOperators(A)
+        x = compat.petsc_vec(self.phi)
+        self.ls_ksp.solve(b, x)
+        self.phi.x.scatter_forward()
+
+    def step(self, dt, dt_prev=None, scheme="bdf2"):
+        """One step: flow with φ^n, then φ with u^{n+1}; returns the Newton report. On a
+        failed Newton solve the state is restored (u^n, φ^n) before `SolveError` propagates,
+        so that the caller can retry with a smaller step (`solver.solve_with_halving`)."""
+        self.k.set_step(dt, dt_prev, scheme)
+        self.U.x.array[:] = self.U_n.x.array
+        try:
+            return self._step(dt)
+        except SolveError:
+            self.U.x.array[:] = self.U_n.x.array
+            raise
+
+    def _step(self, dt):
+        flux_old = self.boundary_flux()
+        report = self.solver.solve()
+        self.phi_n.x.array[:] = self.phi.x.array
+        self.advect(dt)
+        self._pending_flux = 0.5 * (flux_old + self.boundary_flux()) * dt
+        return report
+
+    def accept(self, dt, n_step):
+        self.U_nm1.x.array[:] = self.U_n.x.array
+        self.U_n.x.array[:] = self.U.x.array
+        self.t += dt
+        self.V_target -= self._pending_flux
+        rate = self.interface_speed(dt)
+        if n_step % self.s.reinit_every == 0:
+            self.reinitialise()
+            self.volume_defect = self.volume() / self.V_target - 1.0
+            if self.s.volume_correction:
+                self.shift = self.correct_volume(self.V_target)
+        return rate
+
+    def interface_speed(self, dt) -> float:
+        """max over nodes with |φ| < w of |φ - φ_n|/dt / c: the normal speed of the interface."""
+        w = compat.constant_value(self.w)
+        band = np.abs(self.phi.x.array) < w
+        v = np.abs(self.phi.x.array - self.phi_n.x.array)[band] / dt
+        m = float(v.max()) if v.size else 0.0
+        return self.comm.allreduce(m, op=MPI.MAX) / self.c
+
+    # ------------------------------------------------------------ columns
+    def columns(self) -> dict:
+        """h, q (front frame), α (lab frame), mean u per column, and the top of the grains."""
+        s = self.s
+        uu = self.probe(self.U.sub(0).collapse())
+        ph = self.probe(self.phi)
+        nx, nzg = len(self.col_x), len(self.col_z)
+        Hs = heaviside_np(ph, s.ls_width / s.nz).reshape(nx, nzg)
+        ux = uu[:, 0].reshape(nx, nzg)
+        w = self.col_w[None, :]
+        h = (Hs * w).sum(axis=1)
+        q = (Hs * ux * w).sum(axis=1)
+        ul = ux + self.c
+        m1 = (Hs * ul * w).sum(axis=1)
+        m2 = (Hs * ul * ul * w).sum(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            alpha = np.where(m1 > 0, h * m2 / m1**2, np.nan)
+            umean = np.where(h > 0, m1 / h, np.nan)
+        return {"xi": self.col_x, "h": h, "q": q, "alpha": alpha, "u_mean": umean}

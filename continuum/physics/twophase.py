@@ -1,0 +1,153 @@
+r"""The smoothed two-phase model's pure pieces: the Heaviside, its integral, the flat layer.
+
+The level-set front (`continuum.fem.twophase`) weights density and μ(I) viscosity by a smoothed
+Heaviside H(φ) of half-width w (φ the signed distance, > 0 in the grains):
+
+    H(φ) = 0 (φ < -w),  (1 + φ/w + sin(πφ/w)/π)/2 (|φ| ≤ w),  1 (φ > w);               (H)
+
+H(φ) + H(-φ) = 1, so a flat interface keeps its depth: ∫ H(1 - z) dz = 1 over any interval
+containing the band. G(s) = ∫_{-w}^{s} H is the grain depth above a level s below the interface.
+
+A flat layer (interface z = 1, air of density ratio r and viscosity η_a above, bed at rest,
+traction-free top) is streamwise invariant; with p measured from the air's hydrostatic state
+
+    p(z) = (1 - r) cos θ G(1 - z),   τ(z) = (1 - r) sin θ G(1 - z),
+    τ = ((1 - H) η_a + H μ(I) p₊ / |γ̇|_ε) γ̇,   I = (d/h) |γ̇|_ε / sqrt(φ p₊),                   (L)
+
+with the solver's regularisations |γ̇|_ε = sqrt(γ̇² + ε²), p₊ = (p + sqrt(p² + δ²))/2. (L) is
+solved for γ̇(z) ≥ 0 pointwise (the left side increases with γ̇) and u = ∫_0^z γ̇ by Gauss
+quadrature: the exact solution of the smoothed model, against which the FEM layer is checked.
+For w, r, η_a, ε, δ → 0 it is the Bagnold profile (`continuum.physics.bagnold`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import optimize
+
+
+def heaviside(phi, w: float):
+    """(H) on numpy arrays."""
+    phi = np.asarray(phi, dtype=float)
+    s = 0.5 * (1.0 + phi / w + np.sin(np.pi * phi / w) / np.pi)
+    return np.where(phi < -w, 0.0, np.where(phi > w, 1.0, s))
+
+
+def heaviside_integral(s, w: float):
+    """G(s) = ∫_{-w}^{s} H(φ) dφ."""
+    s = np.asarray(s, dtype=float)
+    mid = 0.5 * ((s + w) + (s * s - w * w) / (2.0 * w) - (w / math.pi**2) * (np.cos(math.pi * s / w) + 1.0))
+    return np.where(s < -w, 0.0, np.where(s > w, s, mid))
+
+
+def layer_shear_rate(z, theta: float, rheology, d_over_h: float, phi: float, w: float, r: float,
+                     eta_a: float, eps: float, delta_p: float):
+    """γ̇(z) of the smoothed flat layer (L), nondimensional (units sqrt(g/h))."""
+    z = np.atleast_1d(np.asarray(z, dtype=float))
+    out = np.zeros(z.shape)
+    G = heaviside_integral(1.0 - z, w)
+    Hz = heaviside(1.0 - z, w)
+    for i, (g, hz) in enumerate(zip(G, Hz)):
+        tau = (1.0 - r) * math.sin(theta) * g
+        if tau <= 0.0:
+            continue
+        p = (1.0 - r) * math.cos(theta) * g
+        pp = 0.5 * (p + math.sqrt(p * p + delta_p * delta_p))
+
+        def f(gd):
+            ge = math.sqrt(gd * gd + eps * eps)
+            I = d_over_h * ge / math.sqrt(phi * pp)
+            return ((1.0 - hz) * eta_a + hz * float(rheology.mu(I)) * pp / ge) * gd - tau
+
+        hi = 1.0
+        while f(hi) < 0.0:
+            hi *= 2.0
+        out[i] = optimize.brentq(f, 0.0, hi, xtol=1e-15, rtol=1e-14)
+    return out
+
+
+def layer_velocity(z, theta: float, rheology, d_over_h: float, phi: float, w: float, r: float,
+                   eta_a: float, eps: float, delta_p: float, n_gauss: int = 8, n_sub: int = 64):
+    """u(z) = ∫_0^z γ̇ of (L): composite Gauss quadrature with breakpoints at 1 ± w."""
+    z = np.atleast_1d(np.asarray(z, dtype=float))
+    xg, wg = np.polynomial.legendre.leggauss(n_gauss)
+    brk = np.unique(np.clip([0.0, 1.0 - w, 1.0, 1.0 + w, max(z.max(), 1.0 + w)], 0.0, None))
+    edges = np.unique(np.concatenate([np.linspace(a, b, n_sub + 1) for a, b in zip(brk[:-1], brk[1:])]))
+    a, b = edges[:-1, None], edges[1:, None]
+    zq = (0.5 * (a + b) + 0.5 * (b - a) * xg).ravel()
+    wq = (0.5 * (b - a) * wg).ravel()
+    gq = layer_shear_rate(zq, theta, rheology, d_over_h, phi, w, r, eta_a, eps, delta_p)
+    # cumulative integral at the edges, then the partial last interval for each z
+    cell = (gq * wq).reshape(-1, n_gauss).sum(axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(cell)])
+    out = np.empty(z.shape)
+    for i, zi in enumerate(z):
+        k = int(np.searchsorted(edges, zi, side="right") - 1)
+        k = min(max(k, 0), len(edges) - 2)
+        lo = edges[k]
+        if zi > lo:
+            zz = 0.5 * (lo + zi) + 0.5 * (zi - lo) * xg
+            out[i] = cum[k] + 0.5 * (zi - lo) * np.dot(wg, layer_shear_rate(
+                zz, theta, rheology, d_over_h, phi, w, r, eta_a, eps, delta_p))
+        else:
+            out[i] = cum[k]
+    return out
+
+
+# ---------------------------------------------------------------- level-set geometry
+def graded_nodes(x0: float, x_fine: float, x1: float, dx: float, dx_max: float,
+                 growth: float = 1.08) -> np.ndarray:
+    """Nodes from x0 to x1: uniform dx on [x_fine, x1], growing by ``growth`` towards x0."""
+    n = max(int(math.ceil((x1 - x_fine) / dx)), 1)
+    fine = x1 - dx * np.arange(n + 1)[::-1]
+    out, step, x = [], dx, fine[0]
+    while x - step > x0 + 0.5 * min(step * growth, dx_max):
+        step = min(step * growth, dx_max)
+        x -= step
+        out.append(x)
+    return np.concatenate([[x0], out[::-1], fine])
+
+
+def zero_contour(xy: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Segments (M, 2, 2) of the zero contour of the bilinear fields of quadrilateral cells.
+
+    ``xy`` (N, 4, 2) and ``f`` (N, 4): vertex coordinates and values in basix order
+    (v0 (0,0), v1 (1,0), v2 (0,1), v3 (1,1)). Crossings are linear along the edges; a saddle
+    cell (four crossings) is split by the sign of its centre value.
+    """
+    edges = ((0, 1), (1, 3), (3, 2), (2, 0))      # around the cell
+    segs = []
+    for k in range(len(f)):
+        v = f[k]
+        pts = []
+        for a, b in edges:
+            fa, fb = v[a], v[b]
+            if (fa < 0.0) != (fb < 0.0):
+                t = fa / (fa - fb)
+                pts.append(xy[k, a] + t * (xy[k, b] - xy[k, a]))
+        if len(pts) == 2:
+            segs.append(pts)
+        elif len(pts) == 4:
+            centre = v.mean()
+            if (centre < 0.0) == (v[0] < 0.0):
+                segs += [[pts[0], pts[1]], [pts[2], pts[3]]]
+            else:
+                segs += [[pts[3], pts[0]], [pts[1], pts[2]]]
+    return np.asarray(segs, dtype=float).reshape(-1, 2, 2)
+
+
+def distance_to_segments(p: np.ndarray, segs: np.ndarray, chunk: int = 4096) -> np.ndarray:
+    """Euclidean distance of points (N, 2) to the union of segments (M, 2, 2)."""
+    out = np.full(len(p), np.inf)
+    if len(segs) == 0:
+        return out
+    a, b = segs[:, 0], segs[:, 1]
+    ab = b - a
+    L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    for s in range(0, len(p), chunk):
+        q = p[s:s + chunk, None, :]
+        t = np.clip(np.einsum("nmj,mj->nm", q - a[None], ab) / L2[None], 0.0, 1.0)
+        d = q - (a[None] + t[..., None] * ab[None])
+        out[s:s + chunk] = np.sqrt(np.einsum("nmj,nmj->nm", d, d).min(axis=1))
+    return out

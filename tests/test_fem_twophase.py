@@ -1,0 +1,127 @@
+"""The two-phase (level-set) front's solver, checked by independent routes: the flat layer
+against the exact solution of the smoothed model (quadrature, `physics.twophase`), serial and
+on 2 ranks; re-initialisation and volume correction against exact distances and volumes; the
+contact-line treatment against the air film it exists to prevent (measured behaviour)."""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx")
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings  # noqa: E402
+from continuum.front_case import FrontCase  # noqa: E402
+
+pytestmark = pytest.mark.fem
+MPIRUN = shutil.which("mpirun") or shutil.which("mpiexec")
+ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+       "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
+
+LAYER_SCRIPT = """
+import json, sys
+import numpy as np
+from mpi4py import MPI
+from continuum.front_case import FrontCase
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+from continuum.fem.probes import Probe
+from continuum.physics import bagnold
+from continuum.physics.twophase import layer_velocity
+nz = int(sys.argv[1])
+case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+s = TwoPhaseSettings(length_down=4.0, dx_front=0.5, nz=nz, eta_air=1e-3, rho_ratio=1e-3)
+tp = TwoPhaseFront(case, s, layer=True)
+tp.initial_layer()
+rep = tp.march_to_steady(dt_max=2.0, max_steps=400)
+z = np.linspace(0.0, 1.5, 61)
+u = Probe(tp.msh, np.c_[np.full_like(z, 2.0), z])(tp.U.sub(0).collapse())
+ue = layer_velocity(z, tp.theta, tp.rheo, tp.d_over_h, case.phi, s.ls_width / nz, s.rho_ratio,
+                    s.eta_air, case.eps_gamma, case.delta_p)
+ub = bagnold.velocity_profile(np.clip(z, 0, 1), 1.0, tp.theta, tp.d_over_h, tp.rheo, case.phi,
+                              g=1.0 - s.rho_ratio)
+g = z <= 1.0
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps({"converged": rep["converged"], "u": u[:, 0].tolist(), "w": u[:, 1].tolist(),
+                      "err_smoothed": float(np.abs(u[:, 0] - ue).max() / ue.max()),
+                      "flux_ratio": float(np.trapz(u[g, 0], z[g]) / np.trapz(ub[g], z[g]))}))
+"""
+
+
+def _layer(tmp_path, prefix, nz=40):
+    script = tmp_path / "layer.py"
+    script.write_text(LAYER_SCRIPT)
+    p = subprocess.run(prefix + [sys.executable, str(script), str(nz)], env=ENV,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def test_flat_layer_matches_the_smoothed_exact_solution_serial_and_two_ranks(tmp_path):
+    a = _layer(tmp_path, [])
+    assert a["converged"]
+    # the FEM solves the smoothed model: error 9.7e-4 at nz = 40 (3.0e-4 at nz = 80)
+    assert a["err_smoothed"] < 1.2e-3
+    # and the smoothed model is the Bagnold layer (weight in the light fluid) to 2e-4 in flux
+    assert abs(a["flux_ratio"] - 1.0) < 1e-3
+    if MPIRUN is None:
+        pytest.skip("no mpirun")
+    b = _layer(tmp_path, [MPIRUN, "-n", "2"])
+    ua, ub = np.array(a["u"]), np.array(b["u"])
+    assert np.max(np.abs(ua - ub)) <= 1e-8 * np.max(np.abs(ua))
+
+
+@pytest.fixture(scope="module")
+def layer():
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_down=2.0, dx_front=0.5, nz=10), layer=True)
+    tp.initial_layer()
+    return tp
+
+
+def test_reinitialisation_gives_the_exact_distance_and_volume_correction_the_shift(layer):
+    tp = layer
+    tp.phi.interpolate(lambda x: 2.0 * (1.0 - x[1]) ** 3 + 0.5 * (1.0 - x[1]))   # same zero set
+    tp.reinitialise()
+    z = tp.L.tabulate_dof_coordinates()[:, 1]
+    cap = tp.s.phi_cap
+    assert np.allclose(tp.phi.x.array, np.clip(1.0 - z, -cap, cap), atol=1e-13)
+    L = tp.xs[-1] - tp.xs[0]
+    # a flat interface keeps its depth under the smoothed Heaviside (quadrature: 1e-10)
+    assert tp.volume() == pytest.approx(L * 1.0, rel=1e-9)
+    shift = tp.correct_volume(L * 1.05)
+    assert shift == pytest.approx(0.05, abs=1e-10)
+    assert tp.volume() == pytest.approx(L * 1.05, rel=1e-11)
+
+
+def _front(contact_slip, t_end=1.0):
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
+                         contact_slip=contact_slip, rho_ratio=1e-3, eta_air=1e-3)
+    tp = TwoPhaseFront(case, s)
+    tp.initial_state()
+    dt, dt_prev, n = 0.005, None, 0
+    while tp.t < t_end:
+        n += 1
+        dt = min(1.2 * dt, 0.05) if n > 1 else dt
+        tp.step(dt, dt_prev, "bdf2" if n > 1 else "be")
+        tp.accept(dt, n)
+        dt_prev = dt
+    X = tp.L.tabulate_dof_coordinates()
+    bed = np.abs(X[:, 1]) < 1e-12
+    xb, pb = X[bed, 0], tp.phi.x.array[bed]
+    o = np.argsort(xb)
+    return tp, xb[o], pb[o]
+
+
+def test_contact_line_slip_keeps_the_contact_point_with_the_front():
+    # measured (dx 0.5, nz 8, t = 1, initial tip at ξ = 3.08): without the slip the bed's -c
+    # drags the contact point back with it (to ξ = 2.0: air is pushed under the nose, which
+    # becomes a film later); with it the grains touch the bed up to ξ = 3.0
+    _, xb, pb = _front(1.0)
+    tip = xb[pb > 0].max()
+    assert tip >= 3.0 and np.all(pb[xb < tip] > 0)
+    _, xb0, pb0 = _front(0.0)
+    assert xb0[pb0 > 0].max() <= 2.5

@@ -1,0 +1,87 @@
+"""The two-phase model's pure pieces: Heaviside, its integral, the smoothed flat layer, and the
+level-set geometry (zero contour, distance), each against an independent route."""
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from continuum.physics import bagnold
+from continuum.physics.rheology import make_rheology
+from continuum.physics.twophase import (distance_to_segments, graded_nodes, heaviside,
+                                        heaviside_integral, layer_shear_rate, layer_velocity,
+                                        zero_contour)
+
+RHEO = make_rheology("fractional", 0.41, 0.35, 0.38)
+THETA = math.radians(27.0)
+
+
+def test_heaviside_symmetric_and_its_integral_by_quadrature():
+    w = 0.1
+    phi = np.linspace(-0.3, 0.3, 61)
+    assert np.allclose(heaviside(phi, w) + heaviside(-phi, w), 1.0, atol=1e-15)
+    for s in (-0.2, -0.07, 0.0, 0.03, 0.1, 0.5):
+        G, _ = integrate.quad(lambda p: float(heaviside(p, w)), -w, max(s, -w), points=[0.0, w], epsabs=1e-14)
+        assert heaviside_integral(s, w) == pytest.approx(G, abs=1e-13)
+    # a flat interface keeps its depth
+    assert heaviside_integral(1.0, w) == pytest.approx(1.0, abs=1e-15)
+
+
+def test_smoothed_layer_balances_the_stress_pointwise():
+    w, r, eta_a, eps, dp = 0.05, 1e-3, 1e-3, 1e-3, 1e-3
+    z = np.array([0.1, 0.5, 0.9, 0.96, 1.0, 1.03])
+    gd = layer_shear_rate(z, THETA, RHEO, 0.0234, 0.6, w, r, eta_a, eps, dp)
+    G, H = heaviside_integral(1 - z, w), heaviside(1 - z, w)
+    p = (1 - r) * math.cos(THETA) * G
+    pp = 0.5 * (p + np.sqrt(p * p + dp * dp))
+    ge = np.sqrt(gd * gd + eps * eps)
+    I = 0.0234 * ge / np.sqrt(0.6 * pp)
+    tau = ((1 - H) * eta_a + H * RHEO.mu(I) * pp / ge) * gd
+    assert np.allclose(tau, (1 - r) * math.sin(THETA) * G, rtol=1e-10, atol=1e-14)
+
+
+def test_smoothed_layer_tends_to_bagnold():
+    """w -> 0 at the solver's air (r = η_a = 1e-3): the Bagnold profile of the grains' weight
+    in the light fluid (g (1 - r)), at rate ~2 in w. (At fixed w and η_a -> 0 the limit does
+    not exist: where H < tan θ / μ_max the grains cannot carry the weight above them and the
+    light fluid's viscosity must: a slip ~ w³/η_a.)"""
+    d, r = 0.0234, 1e-3
+    z = np.linspace(0.0, 1.0, 21)
+    ub = bagnold.velocity_profile(z, 1.0, THETA, d, RHEO, 0.6, g=1.0 - r)
+    errs = [np.abs(layer_velocity(z, THETA, RHEO, d, 0.6, w, r, 1e-3, 1e-5, 1e-4) - ub).max() / ub.max()
+            for w in (0.04, 0.02, 0.01)]
+    rates = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))     # measured 1.81, 1.83
+    assert np.all(rates > 1.5)
+    assert errs[2] < 1e-3                                          # measured 8.0e-4
+
+
+def test_zero_contour_and_distance_are_exact_for_a_linear_field():
+    xs, zs = np.linspace(0, 2, 9), np.linspace(0, 1, 6)
+    X, Z = np.meshgrid(xs, zs, indexing="ij")
+    a, b, c = 0.3, 1.0, -0.55                       # f = a x + b z + c
+    f = a * X + b * Z + c
+    cells_xy, cells_f = [], []
+    for i in range(len(xs) - 1):
+        for j in range(len(zs) - 1):
+            idx = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]   # basix quadrilateral order
+            cells_xy.append([[X[k], Z[k]] for k in idx])
+            cells_f.append([f[k] for k in idx])
+    segs = zero_contour(np.array(cells_xy), np.array(cells_f))
+    assert len(segs) > 0
+    ends = segs.reshape(-1, 2)
+    assert np.abs(a * ends[:, 0] + b * ends[:, 1] + c).max() < 1e-14
+    # points whose foot on the line lies inside the contour's span: distance |f|/|grad f|
+    pts = np.c_[X.ravel(), Z.ravel()]
+    n = np.array([a, b]) / math.hypot(a, b)
+    foot = pts - (pts @ np.array([a, b]) + c)[:, None] / (a * a + b * b) * np.array([a, b])
+    inside = (foot[:, 0] > ends[:, 0].min() + 1e-9) & (foot[:, 0] < ends[:, 0].max() - 1e-9)
+    d = distance_to_segments(pts[inside], segs)
+    assert np.allclose(d, np.abs(pts[inside] @ n + c / math.hypot(a, b)), atol=1e-13)
+
+
+def test_graded_nodes():
+    x = graded_nodes(-30.0, -8.0, 12.0, 0.25, 1.5)
+    assert x[0] == -30.0 and x[-1] == 12.0 and np.all(np.diff(x) > 0)
+    fine = x >= -8.0 - 1e-12
+    assert np.allclose(np.diff(x[fine]), 0.25)
+    assert np.diff(x).max() <= 1.5 * 1.5 + 1e-12

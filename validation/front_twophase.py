@@ -1,0 +1,148 @@
+"""Two-phase (level-set) front in the seed's regime: Fr = 2 over a dry rough bed.
+
+    python validation/front_twophase.py [--froude 2] [--t-end 60] [--nz 10] [--dx 0.25]
+        [--length-up 30] [--length-down 12] [--eta-air 1e-4] [--out results/front_twophase]
+
+Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; writes snapshots
+(snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv),
+h(ξ) and α(ξ) (front_profile.csv) and summary.json with the steady-state criteria of the
+moving-layer issue (interface speed |u·n|/c < 1e-3, column flux uniform to 1e-3 c h∞, volume
+conserved to 0.1%) and `steady` false unless all hold. An unsteady end state is labelled so.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from continuum.errors import SolveError  # noqa: E402
+from continuum.fem.probes import Probe  # noqa: E402
+from continuum.fem.solver import SolverOptions, solve_with_halving  # noqa: E402
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings  # noqa: E402
+from continuum.front_case import FrontCase  # noqa: E402
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--froude", type=float, default=2.0)
+    ap.add_argument("--t-end", type=float, default=60.0)
+    ap.add_argument("--nz", type=int, default=10)
+    ap.add_argument("--dx", type=float, default=0.25)
+    ap.add_argument("--dt-max", type=float, default=0.05)
+    ap.add_argument("--length-up", type=float, default=30.0)
+    ap.add_argument("--length-down", type=float, default=12.0)
+    ap.add_argument("--eta-air", type=float, default=1e-3)
+    ap.add_argument("--rho-air", type=float, default=1e-3)
+    ap.add_argument("--eps", type=float, default=1e-3)
+    ap.add_argument("--snap", type=str, default="1,5,10,20,40,60,90,120,150")
+    ap.add_argument("--dx-max", type=float, default=1.5)
+    ap.add_argument("--out", default="results/front_twophase")
+    a = ap.parse_args(argv)
+    comm = MPI.COMM_WORLD
+    rank0 = comm.rank == 0
+    os.makedirs(a.out, exist_ok=True)
+    case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
+    s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
+                         dx_max=a.dx_max,
+                         eta_air=a.eta_air, rho_ratio=a.rho_air)
+    tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
+    tp.initial_state()
+    dofs = tp.W.dofmap.index_map.size_global * tp.W.dofmap.index_map_bs
+    xg = np.linspace(-20.0, a.length_down, 8 * int(a.length_down + 20) + 1)
+    zg = np.linspace(0.0, s.height, 61)
+    P = Probe(tp.msh, np.array([[x, z] for z in zg for x in xg]))
+    snaps, hist = [], []
+    times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
+    dt, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
+    failure, halvings = None, 0
+    while tp.t < a.t_end - 1e-12:
+        n += 1
+        dt = min(dt * 1.2, a.dt_max) if n > 1 else dt
+        scheme = "bdf2" if n > 1 else "be"
+        try:
+            rep, dt, retries = solve_with_halving(lambda d: tp.step(d, dt_prev, scheme), dt, 6)
+        except SolveError as e:
+            failure = f"t = {tp.t:.3f}, step {n}, dt {dt:.2e} after 6 halvings: {e}"
+            break
+        halvings += retries
+        rate = tp.accept(dt, n)
+        dt_prev = dt
+        if n % 10 == 0:
+            col = tp.columns()
+            wet = col["h"] > 0.01
+            row = {"t": tp.t, "step": n, "dt": dt, "halvings": halvings, "newton": rep["iterations"],
+                   "interface_speed": rate,
+                   "volume_defect": tp.volume_defect, "shift": tp.shift,
+                   "q_max": float(np.abs(col["q"][wet]).max()),
+                   "xi_tip": float(col["xi"][wet].max()),
+                   "alpha_min": float(np.nanmin(np.where(col["h"] > 0.05, col["alpha"], np.nan))),
+                   "wall": time.perf_counter() - t0}
+            hist.append(row)
+            if rank0:
+                print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
+        if times and tp.t >= times[0] - 1e-9:
+            times.pop(0)
+            uu = P(tp.U.sub(0).collapse())
+            ph = P(tp.phi)
+            snaps.append((tp.t, uu.reshape(len(zg), len(xg), 2), ph.reshape(len(zg), len(xg))))
+    col = tp.columns()
+    wet = col["h"] > 0.01
+    last = hist[-1] if hist else {}
+    crit = {"interface_speed": last.get("interface_speed", np.inf) < 1e-3,
+            "column_flux": last.get("q_max", np.inf) < 1e-3 * tp.c,
+            "volume": abs(last.get("volume_defect", np.inf)) < 1e-3}
+    summary = {
+        "case": "front_twophase", "froude": case.froude_number, "c": tp.c * case.scales["velocity"],
+        "c_nondim": tp.c, "h_inf": case.h, "dofs": int(dofs), "t": tp.t, "steps": n,
+        "failure": failure, "steady": bool(failure is None and all(crit.values())),
+        "criteria": crit, "last": last, "settings": s.__dict__, "jacobian": tp.jacobian_kind,
+        "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
+        "wall_time_s": time.perf_counter() - t0,
+    }
+    if rank0:
+        with open(os.path.join(a.out, "summary.json"), "w") as f:
+            json.dump(summary, f, indent=1, default=float)
+        with open(os.path.join(a.out, "history.csv"), "w") as f:
+            if hist:
+                f.write(",".join(hist[0]) + "\n")
+                for r in hist:
+                    f.write(",".join(f"{v:.8g}" for v in r.values()) + "\n")
+        L = case.h
+        with open(os.path.join(a.out, "front_profile.csv"), "w") as f:
+            f.write("xi,h,alpha,q\n")
+            for x, h, al, q in zip(col["xi"], col["h"], col["alpha"], col["q"]):
+                f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
+        _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, summary["steady"])
+        print(json.dumps({k: summary[k] for k in ("steady", "failure", "t", "steps", "dofs", "wall_time_s")}))
+    return 0 if failure is None else 1
+
+
+def _figure(path, xg, zg, snaps, c, steady):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    if not snaps:
+        return
+    fig, axs = plt.subplots(len(snaps), 1, figsize=(12, 2.4 * len(snaps)), squeeze=False)
+    for ax, (t, u, ph) in zip(axs[:, 0], snaps):
+        m = ax.pcolormesh(xg, zg, u[..., 0] + c, cmap="RdBu_r", vmin=-2 * c, vmax=2 * c, shading="auto")
+        ax.contour(xg, zg, ph, [0.0], colors="k")
+        ax.streamplot(xg, zg, u[..., 0], u[..., 1], density=1.0, color="0.3", linewidth=0.5)
+        ax.set_title(f"t = {t:.1f} h∞/√(g h∞)" + ("" if steady else " (transient, not a steady state)"))
+        ax.set_aspect(2.0)
+        ax.set_ylabel("z / h∞")
+        plt.colorbar(m, ax=ax, label="lab-frame u / √(g h∞)")
+    axs[-1, 0].set_xlabel("ξ / h∞")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
