@@ -37,7 +37,8 @@ from continuum.cases import BagnoldCase
 from continuum.errors import ParameterError, SolveError
 from continuum.fem import compat, flow
 from continuum.fem.probes import Probe, gauss_line
-from continuum.fem.solver import NewtonSolver, SolverOptions, solve_with_halving
+from continuum.fem.solver import (NewtonSolver, SchurApproximation, SolverOptions,
+                                  solve_with_halving)
 from continuum.physics import bagnold
 
 MESH_SCRIPT = Path(__file__).resolve().parents[2] / "meshes" / "layer.py"
@@ -112,22 +113,40 @@ class BagnoldLayer:
         self.J_form = compat.form(J, jit=jit)
         self._compile_diagnostics(x, jit)
         self.timings["compile"] = time.perf_counter() - t0
-        P_form = None
+        schur = None
         if options is not None and options.linear == "iterative":
-            # Schur preconditioner: the pressure mass matrix weighted by 1/η (η of the current
-            # iterate) in the otherwise empty pressure block of the Jacobian
-            uu, pp = ufl.split(self.U)
-            eta = flow.rheofields(uu, pp, case.rheology, self.k).eta
-            _, pt = ufl.split(ufl.TrialFunction(self.W))
-            _, qt = ufl.split(V)
-            P_form = compat.form(J + pt * qt / eta * self.dx, jit=jit)
+            schur = self._schur_approximation(options, jit)
         self.solver = NewtonSolver(self.F_form, self.J_form, self.U, self.bcs, options,
                                    splits={"u": np.asarray(self.u_dofs),
-                                           "p": np.asarray(self.p_dofs)}, P_form=P_form)
+                                           "p": np.asarray(self.p_dofs)},
+                                   block_sizes={"u": 2}, schur=schur)
         self.ndofs = self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
         self.reports = []
 
     # ------------------------------------------------------------ set-up pieces
+    def _schur_approximation(self, options: SolverOptions, jit):
+        """The pressure-space operators of the Schur preconditioner (`SchurApproximation`):
+        M_{1/η} (η of the current iterate), M, N = ∫ ((u - w)·∇p + a0/dt p) q (inertia, with
+        the time derivative's diagonal part) and L = ∫ ∇p·∇q with p = 0 on the surface."""
+        uu, pp = ufl.split(self.U)
+        k = self.k
+        eta = flow.rheofields(uu, pp, self.case.rheology, k).eta
+        pt, qt = ufl.TrialFunction(self.Vp), ufl.TestFunction(self.Vp)
+        dx = self.dx
+        adv = uu - self.mesh_velocity
+        forms = {"mass_eta": pt * qt / eta * dx, "mass": pt * qt * dx,
+                 "laplace": ufl.inner(ufl.grad(pt), ufl.grad(qt)) * dx,
+                 "convection": k.inertia * (ufl.inner(adv, ufl.grad(pt)) +
+                                            k.inv_dt * k.a0 * pt) * qt * dx}
+        forms = {name: compat.form(f, jit=jit) for name, f in forms.items()}
+        fdim = self.msh.topology.dim - 1
+        ft = self.facet_tags
+        surf = ft.indices[ft.values == self.tags["surface"]]
+        dofs = compat.locate_dofs_topological(self.Vp, fdim, surf)
+        bc = fem.dirichletbc(compat.constant(self.msh, 0.0), dofs, self.Vp)
+        return SchurApproximation(self.W, self.Vp, self.p_dofs, forms, [bc], options.schur,
+                                  options.prefix)
+
     def _dirichlet(self):
         fdim = self.msh.topology.dim - 1
         ft = self.facet_tags
