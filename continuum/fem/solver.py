@@ -7,7 +7,8 @@ when ||F|| < atol or ||F|| < rtol ||F_0||, each step solved by LU (MUMPS). An it
 alternative (``linear="iterative"``: FGMRES with an upper Schur-complement field split, one
 BoomerAMG V-cycle on the velocity block of the Jacobian and the PCD approximation of the Schur
 complement, `SchurApproximation`) converges in ~35 iterations per Newton step independently
-of the mesh, but is slower than MUMPS up to 232k DOFs (docs/numerics.md has the numbers).
+of the mesh at θ = 25–27°, but is slower than MUMPS up to 232k DOFs and fails for θ ≥ 30°, near
+the lower θ limit and in the start from rest (docs/numerics.md has the numbers).
 
 `NewtonSolver.solve` checks PETSc's converged reason: on failure it raises `SolveError` with
 a report (reason, iterations, residual history) instead of returning a wrong state. Wall
