@@ -1,7 +1,8 @@
 """Two-phase (level-set) front in the seed's regime: Fr = 2 over a dry rough bed.
 
-    python validation/front_twophase.py [--froude 2] [--t-end 60] [--nz 10] [--dx 0.25]
-        [--length-up 30] [--length-down 12] [--eta-air 1e-4] [--out results/front_twophase]
+    python validation/front_twophase.py [--froude 2] [--t-end 100] [--nz 10] [--dx 0.25]
+        [--length-up 40] [--length-down 25] [--eta-air 1e-3] [--rho-air 1e-2] [--contact-slip 1]
+        [--out results/front_twophase] [--reuse]
 
 Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; writes snapshots
 (snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv),
@@ -32,25 +33,35 @@ from continuum.front_case import FrontCase  # noqa: E402
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--froude", type=float, default=2.0)
-    ap.add_argument("--t-end", type=float, default=60.0)
+    ap.add_argument("--t-end", type=float, default=100.0)
     ap.add_argument("--nz", type=int, default=10)
     ap.add_argument("--dx", type=float, default=0.25)
     ap.add_argument("--dt-max", type=float, default=0.05)
-    ap.add_argument("--length-up", type=float, default=30.0)
-    ap.add_argument("--length-down", type=float, default=12.0)
+    ap.add_argument("--length-up", type=float, default=40.0)
+    ap.add_argument("--length-down", type=float, default=25.0)
     ap.add_argument("--eta-air", type=float, default=1e-3)
-    ap.add_argument("--rho-air", type=float, default=1e-3)
+    ap.add_argument("--rho-air", type=float, default=1e-2)
     ap.add_argument("--eps", type=float, default=1e-3)
     ap.add_argument("--snap", type=str, default="1,5,10,20,40,60,90,120,150")
     ap.add_argument("--dx-max", type=float, default=1.5)
     ap.add_argument("--out", default="results/front_twophase")
+    ap.add_argument("--max-speed", type=float, default=5.0, help="stop when the interface moves faster (units c)")
+    ap.add_argument("--contact-slip", type=float, default=1.0)
+    ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
     a = ap.parse_args(argv)
+    if a.reuse:
+        summ = json.load(open(os.path.join(a.out, "summary.json")))
+        case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
+        summ["comparison"] = compare(a.out, case, summ["steady"])
+        json.dump(summ, open(os.path.join(a.out, "summary.json"), "w"), indent=1, default=float)
+        print(json.dumps(summ["comparison"], indent=1))
+        return 0
     comm = MPI.COMM_WORLD
     rank0 = comm.rank == 0
     os.makedirs(a.out, exist_ok=True)
     case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
-                         dx_max=a.dx_max,
+                         dx_max=a.dx_max, contact_slip=a.contact_slip,
                          eta_air=a.eta_air, rho_ratio=a.rho_air)
     tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
     tp.initial_state()
@@ -61,7 +72,7 @@ def main(argv=None) -> int:
     snaps, hist = [], []
     times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
     dt, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
-    failure, halvings = None, 0
+    failure, halvings, burst_snapped = None, 0, False
     while tp.t < a.t_end - 1e-12:
         n += 1
         dt = min(dt * 1.2, a.dt_max) if n > 1 else dt
@@ -74,6 +85,9 @@ def main(argv=None) -> int:
         halvings += retries
         rate = tp.accept(dt, n)
         dt_prev = dt
+        if rate > a.max_speed:
+            failure = (f"t = {tp.t:.3f}, step {n}: the interface moves at {rate:.3g} c "
+                       f"(> {a.max_speed:g} c): the flow bursts")
         if n % 10 == 0:
             col = tp.columns()
             wet = col["h"] > 0.01
@@ -87,11 +101,23 @@ def main(argv=None) -> int:
             hist.append(row)
             if rank0:
                 print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
-        if times and tp.t >= times[0] - 1e-9:
-            times.pop(0)
+        burst = rate > 1.0 and not burst_snapped       # the interface faster than c: snap it
+        if burst:
+            burst_snapped = True
+            X = tp.V0.tabulate_dof_coordinates()
+            acc = np.abs(tp.U.sub(0).collapse().x.array - tp.U_nm1.sub(0).collapse().x.array).reshape(-1, 2)
+            k = int(np.argmax(acc.max(axis=1)))
+            if rank0:
+                print(f"burst at t = {tp.t:.3f}: interface speed {rate:.3g} c; largest velocity change "
+                      f"{acc[k].max():.3g} at ξ = {X[k, 0]:.3f}, z = {X[k, 1]:.3f} (rank 0's part)", flush=True)
+        if burst or failure or (times and tp.t >= times[0] - 1e-9):
+            if not (burst or failure):
+                times.pop(0)
             uu = P(tp.U.sub(0).collapse())
             ph = P(tp.phi)
             snaps.append((tp.t, uu.reshape(len(zg), len(xg), 2), ph.reshape(len(zg), len(xg))))
+        if failure:
+            break
     col = tp.columns()
     wet = col["h"] > 0.01
     last = hist[-1] if hist else {}
@@ -120,8 +146,52 @@ def main(argv=None) -> int:
             for x, h, al, q in zip(col["xi"], col["h"], col["alpha"], col["q"]):
                 f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
         _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, summary["steady"])
+        summary["comparison"] = compare(a.out, case, summary["steady"])
+        with open(os.path.join(a.out, "summary.json"), "w") as f:
+            json.dump(summary, f, indent=1, default=float)
         print(json.dumps({k: summary[k] for k in ("steady", "failure", "t", "steps", "dofs", "wall_time_s")}))
     return 0 if failure is None else 1
+
+
+def compare(out, case: FrontCase, steady: bool) -> dict:
+    """H(ξ/h∞) and α(ξ) of front_profile.csv against the seed's fronts (α = 1, 5/4) at the
+    simulated Fr, aligned at H = 1/2: RMS over 0.1 < H < 0.95 and the 0.2-0.8 front lengths
+    (`travelling.compare_with_theory`); writes front_comparison.png."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from continuum.physics.travelling import align_at_half, compare_with_theory
+
+    data = np.genfromtxt(os.path.join(out, "front_profile.csv"), delimiter=",", names=True)
+    x, H, al = data["xi"] / case.h, data["h"] / case.h, data["alpha"]
+    res, fig = {}, plt.figure(figsize=(9, 6))
+    ax1, ax2 = fig.add_subplot(211), fig.add_subplot(212)
+    xa = align_at_half(x, H)
+    ax1.plot(xa, H, "k-", lw=2, label="two-phase μ(I)" + ("" if steady else " (transient)"))
+    for alpha, style in ((1.0, "b--"), (1.25, "r:")):
+        th = case.theory(alpha)
+        try:
+            res[f"alpha_{alpha:g}"] = compare_with_theory(x, H, th)
+        except Exception as e:  # noqa: BLE001  (a transient profile may not cross H = 0.2)
+            res[f"alpha_{alpha:g}"] = {"error": str(e)}
+        X, Ht = th.profile(0.01 if th.has_tail else 0.0, 0.99, 800)
+        ax1.plot(X / th.slope_excess - float(th.X(0.5)) / th.slope_excess, Ht, style,
+                 label=f"depth-averaged, α = {alpha:g}")
+    ax1.set_xlim(-40, 25)
+    ax1.set_ylabel("H = h / h∞")
+    ax1.legend(fontsize=8)
+    ax1.set_title(f"Fr = {case.froude_number:.2f}, θ = {case.theta_deg:g}°, dry rough bed")
+    ok = H > 0.05
+    ax2.plot(xa[ok], al[ok], "k-")
+    ax2.axhline(1.25, color="r", ls=":", label="Bagnold 5/4")
+    ax2.set_xlim(-40, 25)
+    ax2.set_xlabel("ξ / h∞ (H = 1/2 at 0)")
+    ax2.set_ylabel("α = h∫u²/(∫u)²")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "front_comparison.png"), dpi=100)
+    return res
 
 
 def _figure(path, xg, zg, snaps, c, steady):

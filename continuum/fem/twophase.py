@@ -376,7 +376,7 @@ class TwoPhaseFront:
         self.U_n.x.array[:] = self.U.x.array
         self.U_nm1.x.array[:] = self.U.x.array
         self.phi_n.x.array[:] = self.phi.x.array
-        self.V_target = self.V0 = self.volume()
+        self.V_target = self.volume0 = self.volume()
         self.volume_defect, self.shift = 0.0, 0.0
 
     def initial_layer(self):
