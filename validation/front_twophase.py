@@ -47,6 +47,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/front_twophase")
     ap.add_argument("--max-speed", type=float, default=5.0, help="stop when the interface moves faster (units c)")
     ap.add_argument("--contact-slip", type=float, default=1.0)
+    ap.add_argument("--bed-refine", type=int, default=1)
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
     a = ap.parse_args(argv)
     if a.reuse:
@@ -61,7 +62,7 @@ def main(argv=None) -> int:
     os.makedirs(a.out, exist_ok=True)
     case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
-                         dx_max=a.dx_max, contact_slip=a.contact_slip,
+                         dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
                          eta_air=a.eta_air, rho_ratio=a.rho_air)
     tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
     tp.initial_state()

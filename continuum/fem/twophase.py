@@ -69,7 +69,9 @@ class TwoPhaseSettings:
     ls_width: float = 1.0       # half-width of H in cells (dz units)
     reinit_every: int = 5
     phi_cap: float = 0.5        # the level set is the distance truncated at ±phi_cap (h∞)
-    contact_slip: float = 1.0   # δ_cl in cells: the level set moves with u(ξ, δ_cl) below δ_cl
+    contact_slip: float = 1.0   # δ_cl in bed rows: the level set moves with u(ξ, δ_cl) below δ_cl
+    bed_refine: int = 1         # split the rows below bed_layer into this many (1: uniform)
+    bed_layer: float = 0.3
     volume_correction: bool = False  # shift φ at each re-initialisation to the grain volume
                                      # the boundary fluxes give (the defect is reported)
     initial_alpha: float = 1.0  # initial shape: the seed's front with this α (1: finite tip)
@@ -83,7 +85,7 @@ class TwoPhaseSettings:
             raise ParameterError("height", self.height, "(1, inf) h_inf", "the air layer must cover the flow")
         if self.dx_front > self.dx_max:
             raise ParameterError("dx_front", self.dx_front, f"(0, dx_max = {self.dx_max:g}]")
-        for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1)):
+        for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1), ("bed_refine", 1)):
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo:
                 raise ParameterError(name, v, f"integers >= {lo}")
@@ -134,6 +136,11 @@ class TwoPhaseFront:
             xs = np.linspace(0.0, s.length_down, int(round(s.length_down / s.dx_front)) + 1)
         nzc = int(round(s.height * s.nz))
         zs = np.linspace(0.0, s.height, nzc + 1)
+        if s.bed_refine > 1:   # rows below bed_layer split into bed_refine (the thin nose)
+            nb = int(round(s.bed_layer * s.nz))
+            fine = np.linspace(0.0, zs[nb], nb * s.bed_refine + 1)
+            zs = np.concatenate([fine, zs[nb + 1:]])
+            nzc = len(zs) - 1
         self.xs, self.zs = xs, zs
         msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([len(xs) - 1.0, float(nzc)])],
                                     [len(xs) - 1, nzc], mesh.CellType.quadrilateral)
@@ -277,7 +284,7 @@ class TwoPhaseFront:
         # lubricates the grains: measured); the flow itself keeps no slip
         self.u_ls = fem.Function(self.V0)
         Xv = self.V0.tabulate_dof_coordinates()[:, :2]
-        dcl = self.s.contact_slip / self.s.nz
+        dcl = self.s.contact_slip * self.zs[1]     # in units of the bed row
         # only in the front region: at the inflow the level set carries the flow's own flux
         low = np.nonzero((Xv[:, 1] < dcl - 1e-12) & (Xv[:, 0] > -self.s.refine_up))[0]
         src = np.full(len(low), -1)
