@@ -18,8 +18,10 @@ from continuum.front_case import FrontCase  # noqa: E402
 
 pytestmark = pytest.mark.fem
 MPIRUN = shutil.which("mpirun") or shutil.which("mpiexec")
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENV = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
-       "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
+       "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1",
+       "PYTHONPATH": os.pathsep.join([REPO, os.environ.get("PYTHONPATH", "")])}
 
 LAYER_SCRIPT = """
 import json, sys

@@ -67,6 +67,14 @@ def geometry_dofmap(msh) -> np.ndarray:
     return dm.array.reshape(n, -1) if n else dm.array.reshape(0, 0)
 
 
+def cell_dofs(V) -> np.ndarray:
+    """Cell → dof indices of a (scalar) space as a 2-D array (owned and ghost cells)."""
+    dm = V.dofmap.list
+    if NEW_API:
+        return np.asarray(dm)
+    return dm.array.reshape(-1, V.dofmap.dof_layout.num_dofs)
+
+
 def num_owned_cells(msh) -> int:
     return msh.topology.index_map(msh.topology.dim).size_local
 

@@ -424,8 +424,7 @@ class TwoPhaseFront:
     def reinitialise(self):
         """φ ← signed distance to its zero contour (sign kept)."""
         L = self.L
-        dm = L.dofmap.list
-        dm = np.asarray(dm) if compat.NEW_API else dm.array.reshape(-1, 4)
+        dm = compat.cell_dofs(L)
         n_owned = compat.num_owned_cells(self.msh)
         xyz = L.tabulate_dof_coordinates()[:, :2]
         cells = dm[:n_owned]
