@@ -48,6 +48,7 @@ def main(argv=None) -> int:
     ap.add_argument("--max-speed", type=float, default=5.0, help="stop when the interface moves faster (units c)")
     ap.add_argument("--contact-slip", type=float, default=1.0)
     ap.add_argument("--bed-refine", type=int, default=1)
+    ap.add_argument("--reinit-every", type=int, default=5)
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
     a = ap.parse_args(argv)
     if a.reuse:
@@ -63,6 +64,7 @@ def main(argv=None) -> int:
     case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
                          dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
+                         reinit_every=a.reinit_every,
                          eta_air=a.eta_air, rho_ratio=a.rho_air)
     tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
     tp.initial_state()
