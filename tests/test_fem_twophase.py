@@ -61,17 +61,26 @@ def _layer(tmp_path, prefix, nz=40):
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
-def test_flat_layer_matches_the_smoothed_exact_solution_serial_and_two_ranks(tmp_path):
-    a = _layer(tmp_path, [])
+@pytest.fixture(scope="module")
+def serial_layer(tmp_path_factory):
+    return _layer(tmp_path_factory.mktemp("layer"), [])
+
+
+def test_flat_layer_matches_the_smoothed_exact_solution(serial_layer):
+    a = serial_layer
     assert a["converged"]
     # the FEM solves the smoothed model: error 9.7e-4 at nz = 40 (3.0e-4 at nz = 80)
     assert a["err_smoothed"] < 1.2e-3
     # and the smoothed model is the Bagnold layer (weight in the light fluid) to 2e-4 in flux
     assert abs(a["flux_ratio"] - 1.0) < 1e-3
-    if MPIRUN is None:
-        pytest.skip("no mpirun")
+
+
+@pytest.mark.mpi
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_flat_layer_two_ranks_equal_serial(serial_layer, tmp_path):
     b = _layer(tmp_path, [MPIRUN, "-n", "2"])
-    ua, ub = np.array(a["u"]), np.array(b["u"])
+    ua, ub = np.array(serial_layer["u"]), np.array(b["u"])
+    assert b["converged"]
     assert np.max(np.abs(ua - ub)) <= 1e-8 * np.max(np.abs(ua))
 
 

@@ -131,7 +131,7 @@ def main(argv=None) -> int:
         "case": "front_twophase", "froude": case.froude_number, "c": tp.c * case.scales["velocity"],
         "c_nondim": tp.c, "h_inf": case.h, "dofs": int(dofs), "t": tp.t, "steps": n,
         "failure": failure, "steady": bool(failure is None and all(crit.values())),
-        "criteria": crit, "last": last, "settings": s.__dict__, "jacobian": tp.jacobian_kind,
+        "criteria": crit, "last": last, "settings": s.__dict__,
         "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
         "wall_time_s": time.perf_counter() - t0,
     }

@@ -103,23 +103,12 @@ def heaviside_integral(s, w):
     return ufl.conditional(ufl.lt(s, -w), 0.0, ufl.conditional(ufl.gt(s, w), s, mid))
 
 
-class _FrozenPressureNewton(NewtonSolver):
-    """Newton whose Jacobian form reads the current pressure from ``p_frozen``."""
-
-    def _J(self, snes, x, A, P):
-        x.copy(compat.petsc_vec(self.U))
-        self.U.x.scatter_forward()
-        self.p_frozen.x.array[:] = self.U.x.array[self.p_map]
-        self.p_frozen.x.scatter_forward()
-        super()._J(snes, x, A, P)
-
-
 class TwoPhaseFront:
     """Mesh, forms, solvers and diagnostics of the two-phase front of one `FrontCase`."""
 
     def __init__(self, case: FrontCase, settings: TwoPhaseSettings | None = None,
                  comm=MPI.COMM_WORLD, options: SolverOptions | None = None,
-                 jacobian: str = "exact", layer: bool = False):
+                 layer: bool = False):
         self.case, self.s, self.comm = case, settings or TwoPhaseSettings(), comm
         self.layer = layer
         s = self.s
@@ -166,11 +155,10 @@ class TwoPhaseFront:
         self.dt_c = compat.constant(msh, 0.05)
         self.dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": s.quadrature_degree})
         self._facets()
-        self._flow_forms(options, jacobian)
+        self._flow_forms(options)
         self._levelset_forms()
         self._columns()
         self.t = 0.0
-        self.history = []
 
     # ------------------------------------------------------------ set-up
     def _facets(self):
@@ -204,7 +192,7 @@ class TwoPhaseFront:
         return bagnold.velocity_profile(np.clip(z, 0.0, 1.0), 1.0, self.theta, self.d_over_h,
                                         self.rheo, self.case.phi, g=1.0) - self.c
 
-    def _flow_forms(self, options, jacobian="frozen-p"):
+    def _flow_forms(self, options):
         msh, W, k, s = self.msh, self.W, self.k, self.s
         fdim = msh.topology.dim - 1
         V0, _ = W.sub(0).collapse()
@@ -230,7 +218,6 @@ class TwoPhaseFront:
         if not self.layer:
             bcs.append(fem.dirichletbc(uin, dofs, W.sub(0)))
         self.bcs = bcs
-        self.u_bed = ub
 
         U, V = self.U, ufl.TestFunction(W)
         u, p = ufl.split(U)
@@ -262,19 +249,10 @@ class TwoPhaseFront:
         self.rf, self.H, self.eta = rf, H, eta
         jit = {"cffi_extra_compile_args": ["-O2"]}
         self.F_form = compat.form(F, jit=jit)
-        # Jacobian with the pressure in η frozen (Picard in p, Newton in u): the exact tangent's
-        # ∂η/∂p is ill-conditioned in the interface band, where p₊ → 0 under a sheared air
-        # layer and I → ∞ (measured: the first Newton step of the exact tangent is O(50)).
-        self.p_frozen = fem.Function(self.W.sub(1).collapse()[0])
-        rf_J = flow.rheofields(u, self.p_frozen, self.case.rheology, k)
-        eta_J = (1.0 - H) * self.eta_a + H * rf_J.eta
-        FJ = F + 2.0 * (eta_J - eta) * ufl.inner(flow.strain_rate(u), flow.strain_rate(v)) * self.dx
-        self.J_form = compat.form(flow.jacobian(FJ if jacobian == "frozen-p" else F, U), jit=jit)
-        self.solver = _FrozenPressureNewton(self.F_form, self.J_form, U, bcs,
-                                            options or SolverOptions(max_it=25))
-        self.solver.p_frozen = self.p_frozen
-        self.solver.p_map = np.asarray(self.W.sub(1).collapse()[1])
-        self.jacobian_kind = jacobian
+        # the exact Newton tangent (a tangent with the pressure in η frozen, Picard in p, was
+        # tried: linear convergence, no better start)
+        self.J_form = compat.form(flow.jacobian(F, U), jit=jit)
+        self.solver = NewtonSolver(self.F_form, self.J_form, U, bcs, options or SolverOptions(max_it=25))
 
     def _levelset_forms(self):
         msh, L = self.msh, self.L
