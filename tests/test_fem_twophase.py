@@ -32,9 +32,10 @@ from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
 from continuum.fem.probes import Probe
 from continuum.physics import bagnold
 from continuum.physics.twophase import layer_velocity
-nz = int(sys.argv[1])
+nz, slip_zone = int(sys.argv[1]), float(sys.argv[2])
 case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
-s = TwoPhaseSettings(length_down=4.0, dx_front=0.5, nz=nz, eta_air=1e-3, rho_ratio=1e-3)
+s = TwoPhaseSettings(length_down=4.0, dx_front=0.5, nz=nz, eta_air=1e-3, rho_ratio=1e-3,
+                     slip_zone=slip_zone)
 tp = TwoPhaseFront(case, s, layer=True)
 tp.initial_layer()
 rep = tp.march_to_steady(dt_max=2.0, max_steps=400)
@@ -52,10 +53,10 @@ if MPI.COMM_WORLD.rank == 0:
 """
 
 
-def _layer(tmp_path, prefix, nz=40):
+def _layer(tmp_path, prefix, nz=40, slip_zone=0.0):
     script = tmp_path / "layer.py"
     script.write_text(LAYER_SCRIPT)
-    p = subprocess.run(prefix + [sys.executable, str(script), str(nz)], env=ENV,
+    p = subprocess.run(prefix + [sys.executable, str(script), str(nz), str(slip_zone)], env=ENV,
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]
     return json.loads(p.stdout.strip().splitlines()[-1])
@@ -82,6 +83,22 @@ def test_flat_layer_two_ranks_equal_serial(serial_layer, tmp_path):
     ua, ub = np.array(serial_layer["u"]), np.array(b["u"])
     assert b["converged"]
     assert np.max(np.abs(ua - ub)) <= 1e-8 * np.max(np.abs(ua))
+
+
+def test_slip_zone_penalty_is_no_slip_away_from_the_interface(serial_layer, tmp_path):
+    # the flat layer's bed is 1 h_inf from its interface, beyond any slip zone: the penalised
+    # no-slip gives the Dirichlet layer's profile shifted by the slip tau_b / beta, with the
+    # bed stress tau_b = (1 - r) sin(theta) (the weight of the column, exactly)
+    b = _layer(tmp_path, [], nz=40, slip_zone=0.25)
+    ua, ub = np.array(serial_layer["u"]), np.array(b["u"])
+    assert b["converged"]
+    s = TwoPhaseSettings()
+    slip = (1.0 - 1e-3) * math.sin(FrontCase(froude=2.0).theta) / s.bed_penalty
+    assert ub[0] == pytest.approx(slip, rel=1e-3)           # measured 4.5356e-5 vs 4.5354e-5
+    # the rest is the pseudo-time march's stopping tolerance (1.4e-7 = 4e-8 of u, growing
+    # from the bed to the top like an unfinished approach)
+    assert np.max(np.abs(ub - ua - slip)) < 1e-7 * np.max(np.abs(ua)) + 1e-8
+    assert np.max(np.abs(np.array(b["w"]) - np.array(serial_layer["w"]))) < 1e-8
 
 
 @pytest.fixture(scope="module")

@@ -47,6 +47,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/front_twophase")
     ap.add_argument("--max-speed", type=float, default=5.0, help="stop when the interface moves faster (units c)")
     ap.add_argument("--contact-slip", type=float, default=1.0)
+    ap.add_argument("--slip-zone", type=float, default=0.0,
+                    help="free-slip bed within this distance of the interface (h_inf; 0: no slip)")
     ap.add_argument("--bed-refine", type=int, default=1)
     ap.add_argument("--reinit-every", type=int, default=5)
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
@@ -64,6 +66,7 @@ def main(argv=None) -> int:
     case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
                          dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
+                         slip_zone=a.slip_zone,
                          reinit_every=a.reinit_every,
                          eta_air=a.eta_air, rho_ratio=a.rho_air)
     tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))

@@ -70,6 +70,10 @@ class TwoPhaseSettings:
     reinit_every: int = 5
     phi_cap: float = 0.5        # the level set is the distance truncated at ±phi_cap (h∞)
     contact_slip: float = 1.0   # δ_cl in bed rows: the level set moves with u(ξ, δ_cl) below δ_cl
+    slip_zone: float = 0.0      # ℓ (h∞): the bed is free-slip where it lies within ℓ of the
+                                # interface (φ < ℓ at the bed), no-slip beyond; 0: no slip everywhere
+    bed_penalty: float = 1e4    # β of the no-slip penalty (u + c) where slip_zone > 0 (slip ~
+                                # τ/β ≈ 5e-5; 1e6 puts the residual's round-off floor above atol)
     bed_refine: int = 1         # split the rows below bed_layer into this many (1: uniform)
     bed_layer: float = 0.3
     volume_correction: bool = False  # shift φ at each re-initialisation to the grain volume
@@ -85,6 +89,11 @@ class TwoPhaseSettings:
             raise ParameterError("height", self.height, "(1, inf) h_inf", "the air layer must cover the flow")
         if self.dx_front > self.dx_max:
             raise ParameterError("dx_front", self.dx_front, f"(0, dx_max = {self.dx_max:g}]")
+        if self.slip_zone < 0 or 1.5 * self.slip_zone >= self.phi_cap:
+            # the no-slip weight H(φ - ℓ, ℓ/2) must reach 1 below the truncated distance
+            raise ParameterError("slip_zone", self.slip_zone,
+                                 f"[0, phi_cap/1.5 = {self.phi_cap / 1.5:g}) h_inf")
+        require_positive("bed_penalty", self.bed_penalty)
         for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1), ("bed_refine", 1)):
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo:
@@ -199,18 +208,24 @@ class TwoPhaseFront:
         self.V0 = V0
         c = self.c
         bcs = []
-        # bed and downstream inflow: (-c, 0)
+        # bed and downstream inflow: (-c, 0); with a slip zone the bed has w = 0 only and the
+        # streamwise no-slip is a penalty weighted by the distance to the interface (below)
         ub = fem.Function(V0)
         ub.interpolate(lambda x: np.vstack([np.full(x.shape[1], -c), np.zeros(x.shape[1])]))
-        for name in ("bed", "down"):
+        V01, _ = W.sub(0).sub(1).collapse()
+        slip = s.slip_zone > 0.0
+        for name in ("down", "bed"):
+            if name == "bed" and slip:
+                dofs = compat.locate_dofs_topological((W.sub(0).sub(1), V01), fdim, self.facets[name])
+                bcs.append(fem.dirichletbc(fem.Function(V01), dofs, W.sub(0).sub(1)))
+                continue
             dofs = compat.locate_dofs_topological((W.sub(0), V0), fdim, self.facets[name])
             bcs.append(fem.dirichletbc(ub, dofs, W.sub(0)))
         if self.layer:
             # ends: no cross-flow w = 0 and (below) the exact normal traction of the layer
-            V01, _ = W.sub(0).sub(1).collapse()
             dofs = compat.locate_dofs_topological((W.sub(0).sub(1), V01), fdim,
                                                   self.facets["in_grain"])
-            bcs = [bcs[0], fem.dirichletbc(fem.Function(V01), dofs, W.sub(0).sub(1))]
+            bcs = [bcs[-1], fem.dirichletbc(fem.Function(V01), dofs, W.sub(0).sub(1))]
         # upstream grains: Bagnold minus c
         uin = fem.Function(V0)
         uin.interpolate(lambda x: np.vstack([self.bagnold_u(x[1]), np.zeros(x.shape[1])]))
@@ -243,6 +258,16 @@ class TwoPhaseFront:
         un_minus = 0.5 * (ufl.dot(u, n) - ufl.sqrt(ufl.dot(u, n) ** 2 + 1e-6))
         for tag in (self.tags["in_air"], self.tags["top"]):
             F -= 0.5 * rho * un_minus * ufl.inner(u, v) * self.ds(tag)
+        if slip:
+            # the contact line: no-slip (u = -c) where the bed is farther than ℓ from the
+            # interface, free slip within ℓ of it (grains and air), blended over ℓ/2. No slip
+            # with a material interface pins the contact point to the bed (it would recede
+            # at -c); the zone lets the grains at the tip move with the front, and the level
+            # set is then carried by the flow's own velocity (contact_slip = 0)
+            ell = s.slip_zone
+            no_slip = heaviside(self.phi - ell, 0.5 * ell)
+            F += s.bed_penalty * no_slip * (u[0] + c) * v[0] * self.ds(self.tags["bed"])
+            self.no_slip_weight = no_slip
         if self.layer:
             p_end = (1.0 - self.r) * math.cos(self.theta) * heaviside_integral(1.0 - x[1], self.w)
             F += p_end * ufl.inner(n, v) * self.ds(self.tags["in_grain"])
