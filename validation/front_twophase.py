@@ -51,8 +51,20 @@ def main(argv=None) -> int:
                     help="free-slip bed within this distance of the interface (h_inf; 0: no slip)")
     ap.add_argument("--bed-refine", type=int, default=1)
     ap.add_argument("--reinit-every", type=int, default=5)
+    ap.add_argument("--volume-correction", action="store_true",
+                    help="shift the level set to the tracked grain volume at each re-initialisation")
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
+    ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
+                    help="max |ΔH| (where H > 0.1) and Δξ_tip between two runs' transient profiles "
+                         "at their common snapshot times; writes DIR_A/convergence.json")
     a = ap.parse_args(argv)
+    if a.compare:
+        res = compare_transients(*a.compare)
+        with open(os.path.join(a.compare[0], "convergence.json"), "w") as f:
+            json.dump(res, f, indent=1)
+        for r in res:
+            print(" ".join(f"{k} {v:.4g}" for k, v in r.items()))
+        return 0
     if a.reuse:
         summ = json.load(open(os.path.join(a.out, "summary.json")))
         case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
@@ -66,7 +78,7 @@ def main(argv=None) -> int:
     case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
                          dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
-                         slip_zone=a.slip_zone,
+                         slip_zone=a.slip_zone, volume_correction=a.volume_correction,
                          reinit_every=a.reinit_every,
                          eta_air=a.eta_air, rho_ratio=a.rho_air)
     tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
@@ -75,13 +87,16 @@ def main(argv=None) -> int:
     xg = np.linspace(-20.0, a.length_down, 8 * int(a.length_down + 20) + 1)
     zg = np.linspace(0.0, s.height, 61)
     P = Probe(tp.msh, np.array([[x, z] for z in zg for x in xg]))
-    snaps, hist = [], []
+    snaps, hist, profiles = [], [], []
     times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
-    dt, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
+    dt_nom, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
     failure, halvings, burst_snapped = None, 0, False
     while tp.t < a.t_end - 1e-12:
         n += 1
-        dt = min(dt * 1.2, a.dt_max) if n > 1 else dt
+        dt_nom = min(dt_nom * 1.2, a.dt_max) if n > 1 else dt_nom
+        dt = dt_nom
+        if times and times[0] - tp.t > 1e-9:   # land on the snapshot times (comparisons)
+            dt = min(dt, times[0] - tp.t)
         scheme = "bdf2" if n > 1 else "be"
         try:
             rep, dt, retries = solve_with_halving(lambda d: tp.step(d, dt_prev, scheme), dt, 6)
@@ -89,6 +104,8 @@ def main(argv=None) -> int:
             failure = f"t = {tp.t:.3f}, step {n}, dt {dt:.2e} after 6 halvings: {e}"
             break
         halvings += retries
+        if retries:
+            dt_nom = dt
         rate = tp.accept(dt, n)
         dt_prev = dt
         if rate > a.max_speed:
@@ -122,6 +139,8 @@ def main(argv=None) -> int:
             uu = P(tp.U.sub(0).collapse())
             ph = P(tp.phi)
             snaps.append((tp.t, uu.reshape(len(zg), len(xg), 2), ph.reshape(len(zg), len(xg))))
+            cs = tp.columns()    # for convergence checks of the transient at fixed t
+            profiles.extend((tp.t, x, h, al) for x, h, al in zip(cs["xi"], cs["h"], cs["alpha"]))
         if failure:
             break
     col = tp.columns()
@@ -147,6 +166,10 @@ def main(argv=None) -> int:
                 for r in hist:
                     f.write(",".join(f"{v:.8g}" for v in r.values()) + "\n")
         L = case.h
+        with open(os.path.join(a.out, "transient_profiles.csv"), "w") as f:
+            f.write("t,xi,h,alpha\n")     # nondimensional (h_inf, sqrt(g h_inf))
+            for r in profiles:
+                f.write(",".join(f"{v:.8g}" for v in r) + "\n")
         with open(os.path.join(a.out, "front_profile.csv"), "w") as f:
             f.write("xi,h,alpha,q\n")
             for x, h, al, q in zip(col["xi"], col["h"], col["alpha"], col["q"]):
@@ -157,6 +180,36 @@ def main(argv=None) -> int:
             json.dump(summary, f, indent=1, default=float)
         print(json.dumps({k: summary[k] for k in ("steady", "failure", "t", "steps", "dofs", "wall_time_s")}))
     return 0 if failure is None else 1
+
+
+def _tip(xi, h, level=0.02):
+    wet = np.nonzero(h > level)[0]
+    return float(xi[wet.max()]) if wet.size else float("nan")
+
+
+def compare_transients(dir_a, dir_b) -> list:
+    """Two runs on the same ξ columns (same mesh along ξ), at each common snapshot time:
+    max |H_a - H_b| where max(H_a, H_b) > 0.1, the same for α where H > 0.2, and the tips
+    (last column with H > 0.02)."""
+    out = []
+    da, db = (np.genfromtxt(os.path.join(d, "transient_profiles.csv"), delimiter=",", names=True)
+              for d in (dir_a, dir_b))
+    for t in np.unique(np.round(da["t"], 6)):
+        ia = np.isclose(da["t"], t, atol=1e-6)
+        tb = db["t"][np.argmin(np.abs(db["t"] - t))]
+        if abs(tb - t) > 0.06:     # older runs snapped at the first step past the time
+            continue
+        ib = db["t"] == tb
+        xa, ha, aa = da["xi"][ia], da["h"][ia], da["alpha"][ia]
+        xb, hb, ab = db["xi"][ib], db["h"][ib], db["alpha"][ib]
+        if len(xa) != len(xb) or np.max(np.abs(xa - xb)) > 1e-9:
+            raise SystemExit(f"error: --compare needs the same ξ columns ({dir_a}, {dir_b})")
+        m = np.maximum(ha, hb) > 0.1
+        m2 = np.minimum(ha, hb) > 0.2
+        out.append({"t_a": float(t), "t_b": float(tb), "max_dH": float(np.abs(ha - hb)[m].max()),
+                    "max_dalpha": float(np.abs(aa - ab)[m2].max()),
+                    "tip_a": _tip(xa, ha), "tip_b": _tip(xb, hb)})
+    return out
 
 
 def compare(out, case: FrontCase, steady: bool) -> dict:
