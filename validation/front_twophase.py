@@ -192,6 +192,9 @@ def compare_transients(dir_a, dir_b) -> list:
     max |H_a - H_b| where max(H_a, H_b) > 0.1, the same for α where H > 0.2, and the tips
     (last column with H > 0.02)."""
     out = []
+    for d in (dir_a, dir_b):
+        if not os.path.isfile(os.path.join(d, "transient_profiles.csv")):
+            raise SystemExit(f"error: --compare: no transient_profiles.csv in {d} (a finished run's --out)")
     da, db = (np.genfromtxt(os.path.join(d, "transient_profiles.csv"), delimiter=",", names=True)
               for d in (dir_a, dir_b))
     for t in np.unique(np.round(da["t"], 6)):
