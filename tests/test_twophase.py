@@ -8,9 +8,9 @@ from scipy import integrate
 
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
-from continuum.physics.twophase import (distance_to_segments, graded_nodes, heaviside,
-                                        heaviside_integral, layer_shear_rate, layer_velocity,
-                                        zero_contour)
+from continuum.physics.twophase import (distance_to_segments, front_tip, graded_nodes,
+                                        heaviside, heaviside_integral, layer_shear_rate,
+                                        layer_velocity, profile_differences, zero_contour)
 
 RHEO = make_rheology("fractional", 0.41, 0.35, 0.38)
 THETA = math.radians(27.0)
@@ -85,3 +85,20 @@ def test_graded_nodes():
     fine = x >= -8.0 - 1e-12
     assert np.allclose(np.diff(x[fine]), 0.25)
     assert np.diff(x).max() <= 1.5 * 1.5 + 1e-12
+
+
+def test_profile_differences_of_two_shifted_fronts():
+    # two tanh fronts shifted by s: |ΔH| peaks at the half-height, max = tanh(s/2) exactly
+    # (H_a - H_b = (tanh(x) - tanh(x - s))/2 is largest at x = s/2); tips from the 0.02 level
+    xi = np.linspace(-20.0, 20.0, 40001)
+    s = 0.4
+    Ha = 0.5 * (1.0 - np.tanh(xi))
+    Hb = 0.5 * (1.0 - np.tanh(xi - s))
+    al_a, al_b = np.full_like(xi, 1.25), np.where(xi > 0, 1.2, 1.25)
+    r = profile_differences(xi, Ha, al_a, Hb, al_b)
+    assert r["max_dH"] == pytest.approx(math.tanh(s / 2.0), abs=1e-6)
+    assert r["max_dalpha"] == pytest.approx(0.05, abs=1e-12)
+    x_tip = math.atanh(1.0 - 2 * 0.02)        # where H_a = 0.02
+    assert r["tip_a"] == pytest.approx(x_tip, abs=1e-3)
+    assert r["tip_b"] - r["tip_a"] == pytest.approx(s, abs=2e-3)
+    assert math.isnan(front_tip(xi, np.zeros_like(xi)))

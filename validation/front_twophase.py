@@ -28,6 +28,7 @@ from continuum.fem.probes import Probe  # noqa: E402
 from continuum.fem.solver import SolverOptions, solve_with_halving  # noqa: E402
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings  # noqa: E402
 from continuum.front_case import FrontCase  # noqa: E402
+from continuum.physics.twophase import profile_differences  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -182,15 +183,9 @@ def main(argv=None) -> int:
     return 0 if failure is None else 1
 
 
-def _tip(xi, h, level=0.02):
-    wet = np.nonzero(h > level)[0]
-    return float(xi[wet.max()]) if wet.size else float("nan")
-
-
 def compare_transients(dir_a, dir_b) -> list:
     """Two runs on the same ξ columns (same mesh along ξ), at each common snapshot time:
-    max |H_a - H_b| where max(H_a, H_b) > 0.1, the same for α where H > 0.2, and the tips
-    (last column with H > 0.02)."""
+    `physics.twophase.profile_differences` (max |ΔH| where H > 0.1, |Δα| where H > 0.2, tips)."""
     out = []
     for d in (dir_a, dir_b):
         if not os.path.isfile(os.path.join(d, "transient_profiles.csv")):
@@ -207,11 +202,7 @@ def compare_transients(dir_a, dir_b) -> list:
         xb, hb, ab = db["xi"][ib], db["h"][ib], db["alpha"][ib]
         if len(xa) != len(xb) or np.max(np.abs(xa - xb)) > 1e-9:
             raise SystemExit(f"error: --compare needs the same ξ columns ({dir_a}, {dir_b})")
-        m = np.maximum(ha, hb) > 0.1
-        m2 = np.minimum(ha, hb) > 0.2
-        out.append({"t_a": float(t), "t_b": float(tb), "max_dH": float(np.abs(ha - hb)[m].max()),
-                    "max_dalpha": float(np.abs(aa - ab)[m2].max()),
-                    "tip_a": _tip(xa, ha), "tip_b": _tip(xb, hb)})
+        out.append({"t_a": float(t), "t_b": float(tb), **profile_differences(xa, ha, aa, hb, ab)})
     return out
 
 

@@ -151,3 +151,23 @@ def distance_to_segments(p: np.ndarray, segs: np.ndarray, chunk: int = 4096) -> 
         d = q - (a[None] + t[..., None] * ab[None])
         out[s:s + chunk] = np.sqrt(np.einsum("nmj,nmj->nm", d, d).min(axis=1))
     return out
+
+
+def front_tip(xi: np.ndarray, h: np.ndarray, level: float = 0.02) -> float:
+    """The last column (largest ξ) whose depth exceeds ``level`` (h∞); NaN if none."""
+    wet = np.nonzero(np.asarray(h) > level)[0]
+    return float(np.asarray(xi)[wet.max()]) if wet.size else float("nan")
+
+
+def profile_differences(xi: np.ndarray, h_a, alpha_a, h_b, alpha_b,
+                        h_min: float = 0.1, h_alpha: float = 0.2) -> dict:
+    """Two fronts on the same columns ξ: max |h_a - h_b| where either exceeds ``h_min``, max
+    |α_a - α_b| where both exceed ``h_alpha`` (α is meaningless in the nearly dry columns), and
+    both tips (`front_tip`). For convergence checks of transients at a common time."""
+    h_a, h_b = np.asarray(h_a, dtype=float), np.asarray(h_b, dtype=float)
+    alpha_a, alpha_b = np.asarray(alpha_a, dtype=float), np.asarray(alpha_b, dtype=float)
+    m = np.maximum(h_a, h_b) > h_min
+    m2 = np.minimum(h_a, h_b) > h_alpha
+    return {"max_dH": float(np.abs(h_a - h_b)[m].max()) if m.any() else float("nan"),
+            "max_dalpha": float(np.abs(alpha_a - alpha_b)[m2].max()) if m2.any() else float("nan"),
+            "tip_a": front_tip(xi, h_a), "tip_b": front_tip(xi, h_b)}
