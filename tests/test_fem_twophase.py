@@ -35,7 +35,7 @@ from continuum.physics.twophase import layer_velocity
 nz, slip_zone = int(sys.argv[1]), float(sys.argv[2])
 case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
 s = TwoPhaseSettings(length_down=4.0, dx_front=0.5, nz=nz, eta_air=1e-3, rho_ratio=1e-3,
-                     slip_zone=slip_zone)
+                     slip_zone=slip_zone, bed_refine=1)
 tp = TwoPhaseFront(case, s, layer=True)
 tp.initial_layer()
 rep = tp.march_to_steady(dt_max=2.0, max_steps=400)
@@ -104,7 +104,8 @@ def test_slip_zone_penalty_is_no_slip_away_from_the_interface(serial_layer, tmp_
 @pytest.fixture(scope="module")
 def layer():
     case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
-    tp = TwoPhaseFront(case, TwoPhaseSettings(length_down=2.0, dx_front=0.5, nz=10), layer=True)
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_down=2.0, dx_front=0.5, nz=10, bed_refine=1),
+                      layer=True)
     tp.initial_layer()
     return tp
 
@@ -128,7 +129,7 @@ def _front(contact_slip, t_end=1.0, slip_zone=0.0):
     case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
                          contact_slip=contact_slip, rho_ratio=1e-3, eta_air=1e-3,
-                         slip_zone=slip_zone)
+                         slip_zone=slip_zone, bed_refine=1, volume_correction=False)
     tp = TwoPhaseFront(case, s)
     tp.initial_state()
     dt, dt_prev, n = 0.005, None, 0

@@ -1,8 +1,13 @@
 """Two-phase (level-set) front in the seed's regime: Fr = 2 over a dry rough bed.
 
     python validation/front_twophase.py [--froude 2] [--t-end 100] [--nz 10] [--dx 0.25]
-        [--length-up 40] [--length-down 25] [--eta-air 1e-3] [--rho-air 1e-2] [--contact-slip 1]
+        [--bed-refine 2] [--slip-zone 0.125] [--no-volume-correction] [--length-up 40]
+        [--length-down 25] [--eta-air 1e-3] [--rho-air 1e-2] [--contact-slip 0]
         [--out results/front_twophase] [--reuse]
+    python validation/front_twophase.py --compare DIR_A DIR_B
+
+Defaults: the slip zone at the contact line (free slip within 0.125 h∞ = 5 d of the interface),
+the bed rows below 0.3 h∞ halved, the global volume correction on (docs/front.md).
 
 Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; writes snapshots
 (snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv),
@@ -47,13 +52,15 @@ def main(argv=None) -> int:
     ap.add_argument("--dx-max", type=float, default=1.5)
     ap.add_argument("--out", default="results/front_twophase")
     ap.add_argument("--max-speed", type=float, default=5.0, help="stop when the interface moves faster (units c)")
-    ap.add_argument("--contact-slip", type=float, default=1.0)
-    ap.add_argument("--slip-zone", type=float, default=0.0,
+    ap.add_argument("--contact-slip", type=float, default=0.0,
+                    help="level-set-only slip below this many bed rows (the earlier contact line)")
+    ap.add_argument("--slip-zone", type=float, default=0.125,
                     help="free-slip bed within this distance of the interface (h_inf; 0: no slip)")
-    ap.add_argument("--bed-refine", type=int, default=1)
+    ap.add_argument("--bed-refine", type=int, default=2)
     ap.add_argument("--reinit-every", type=int, default=5)
-    ap.add_argument("--volume-correction", action="store_true",
-                    help="shift the level set to the tracked grain volume at each re-initialisation")
+    ap.add_argument("--no-volume-correction", dest="volume_correction", action="store_false",
+                    help="do not shift the level set to the tracked grain volume at each "
+                         "re-initialisation")
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
     ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
                     help="max |ΔH| (where H > 0.1) and Δξ_tip between two runs' transient profiles "

@@ -25,9 +25,12 @@ c = ū (the Bagnold mean velocity of the regularised law at h∞): no parameter 
 
 Level set: Q1, SUPG, Crank–Nicolson, weak inflow values (h∞ - z upstream, air ahead);
 geometric re-initialisation every ``reinit_every`` steps (distance to the zero contour,
-marching squares on the quadrilaterals, segments gathered on every rank). The contact line on
-the no-slip bed moves by the re-initialisation only: a grid-scale slip, whose effect is
-measured by mesh refinement.
+marching squares on the quadrilaterals, segments gathered on every rank), then a global volume
+correction (a uniform shift of φ to the grain volume the boundary fluxes give; the shift is
+reported). The contact line: with no slip and a material interface the contact point would
+move with the bed (at -c), so the bed is free-slip within ``slip_zone`` = ℓ of the interface
+(φ < ℓ on the bed) and no-slip (a penalty) beyond; ℓ is a model parameter, a few grain
+diameters (docs/front.md, "A slip zone at the contact line").
 
 Depth-averaged quantities of the simulation: column depth h(ξ) = ∫ H(φ) dz, flux
 q(ξ) = ∫ H(φ) u dz, lab-frame shape factor α(ξ) = h ∫H (u + c)² dz / (∫H (u + c) dz)².
@@ -69,14 +72,15 @@ class TwoPhaseSettings:
     ls_width: float = 1.0       # half-width of H in cells (dz units)
     reinit_every: int = 5
     phi_cap: float = 0.5        # the level set is the distance truncated at ±phi_cap (h∞)
-    contact_slip: float = 1.0   # δ_cl in bed rows: the level set moves with u(ξ, δ_cl) below δ_cl
-    slip_zone: float = 0.0      # ℓ (h∞): the bed is free-slip where it lies within ℓ of the
+    contact_slip: float = 0.0   # δ_cl in bed rows: the level set moves with u(ξ, δ_cl) below δ_cl
+                                # (the earlier level-set-only contact line; 0: the flow's u)
+    slip_zone: float = 0.125    # ℓ (h∞): the bed is free-slip where it lies within ℓ of the
                                 # interface (φ < ℓ at the bed), no-slip beyond; 0: no slip everywhere
     bed_penalty: float = 1e4    # β of the no-slip penalty (u + c) where slip_zone > 0 (slip ~
                                 # τ/β ≈ 5e-5; 1e6 puts the residual's round-off floor above atol)
-    bed_refine: int = 1         # split the rows below bed_layer into this many (1: uniform)
+    bed_refine: int = 2         # split the rows below bed_layer into this many (1: uniform)
     bed_layer: float = 0.3
-    volume_correction: bool = False  # shift φ at each re-initialisation to the grain volume
+    volume_correction: bool = True   # shift φ at each re-initialisation to the grain volume
                                      # the boundary fluxes give (the defect is reported)
     initial_alpha: float = 1.0  # initial shape: the seed's front with this α (1: finite tip)
     quadrature_degree: int = 4
