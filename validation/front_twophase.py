@@ -272,6 +272,27 @@ def _figure(path, xg, zg, snaps, c, steady):
     axs[-1, 0].set_xlabel("ξ / h∞")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
+    # the head of the last snapshot, true aspect ratio (tip.png beside snapshots.png)
+    t, u, ph = snaps[-1]
+    wet = (ph > 0).any(axis=0)
+    x_tip = xg[wet].max() if wet.any() else xg[-1]
+    fig, ax = plt.subplots(figsize=(10, 3.2))
+    win = (xg > x_tip - 5.0) & (xg < x_tip + 1.5)
+    zw = zg < 0.6
+    X, Zg = xg[win], zg[zw]
+    m = ax.pcolormesh(X, Zg, u[np.ix_(zw, win)][..., 0] + c, cmap="RdBu_r", vmin=-2 * c, vmax=2 * c,
+                      shading="auto")
+    ax.contour(X, Zg, ph[np.ix_(zw, win)], [0.0], colors="k")
+    ax.streamplot(X, Zg, u[np.ix_(zw, win)][..., 0], u[np.ix_(zw, win)][..., 1], density=1.2,
+                  color="0.3", linewidth=0.5)
+    ax.set_aspect(1.0)
+    ax.set_xlabel("ξ / h∞")
+    ax.set_ylabel("z / h∞")
+    ax.set_title(f"head at t = {t:.1f}" + ("" if steady else " (transient, not a steady state)")
+                 + "; streamlines in the front's frame")
+    plt.colorbar(m, ax=ax, label="lab-frame u / √(g h∞)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(os.path.dirname(path), "tip.png"), dpi=100)
 
 
 if __name__ == "__main__":
