@@ -52,6 +52,34 @@ if MPI.COMM_WORLD.rank == 0:
                       "flux_ratio": float(np.trapz(u[g, 0], z[g]) / np.trapz(ub[g], z[g]))}))
 """
 
+FRONT_SCRIPT = """
+import json
+import numpy as np
+from mpi4py import MPI
+from continuum.front_case import FrontCase
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+from continuum.fem.probes import Probe
+case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
+                     rho_ratio=1e-3, eta_air=1e-3)       # the defaults: slip zone, correction
+tp = TwoPhaseFront(case, s)
+tp.initial_state()
+dt, dt_prev, n = 0.005, None, 0
+while tp.t < 0.5:
+    n += 1
+    dt = min(1.2 * dt, 0.05) if n > 1 else dt
+    tp.step(dt, dt_prev, "bdf2" if n > 1 else "be")
+    tp.accept(dt, n)
+    dt_prev = dt
+xs, zs = np.linspace(-4.0, 5.0, 37), np.linspace(0.0, 1.2, 13)
+P = Probe(tp.msh, np.array([[x, z] for x in xs for z in zs]))
+col = tp.columns()          # collective, like the probes and the volume
+phi, u, vol = P(tp.phi), P(tp.U.sub(0).collapse()), tp.volume()
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps({"phi": phi.tolist(), "u": u.tolist(), "h": col["h"].tolist(),
+                      "volume": vol, "target": tp.V_target, "steps": n}))
+"""
+
 
 def _layer(tmp_path, prefix, nz=40, slip_zone=0.0):
     script = tmp_path / "layer.py"
@@ -170,3 +198,28 @@ def test_slip_zone_lets_the_flow_carry_the_contact_point():
     u = tp.U.sub(0).collapse().x.array.reshape(-1, 2)
     far = (np.abs(X[:, 1]) < 1e-12) & (X[:, 0] < tip - 2.0)
     assert np.max(np.abs(u[far, 0] + tp.c)) < 1e-4           # measured 4.5e-5
+
+
+@pytest.mark.mpi
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_front_two_ranks_equal_serial(tmp_path):
+    # the whole front step on 2 ranks (the level set, its re-initialisation from gathered
+    # segments, the volume correction, the slip zone) against the serial run
+    script = tmp_path / "front.py"
+    script.write_text(FRONT_SCRIPT)
+    out = []
+    for prefix in ([], [MPIRUN, "-n", "2"]):
+        p = subprocess.run(prefix + [sys.executable, str(script)], env=ENV, capture_output=True,
+                           text=True, timeout=600)
+        assert p.returncode == 0, p.stderr[-2000:]
+        out.append(json.loads(p.stdout.strip().splitlines()[-1]))
+    a, b = out
+    assert a["steps"] == b["steps"]
+    # the same grain volume on either layout; since the last correction (step 15 of 19) the
+    # level set has lost 7.0e-4 of it (the correction restores it at the next re-initialisation)
+    assert b["volume"] == pytest.approx(a["volume"], rel=1e-9)
+    assert b["target"] == pytest.approx(a["target"], rel=1e-9)
+    assert -1.5e-3 < a["volume"] / a["target"] - 1.0 < 0.0
+    for k in ("phi", "u", "h"):
+        x, y = np.array(a[k]), np.array(b[k])
+        assert np.max(np.abs(x - y)) <= 1e-7 * max(np.max(np.abs(x)), 1.0), k
