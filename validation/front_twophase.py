@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import time
 
@@ -99,6 +100,12 @@ def main(argv=None) -> int:
     times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
     dt_nom, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
     failure, halvings, burst_snapped = None, 0, False
+    stop = []   # SIGTERM / SIGINT: finish the step, write everything, exit non-zero
+
+    def _stop(signum, _frame):
+        stop.append(signal.Signals(signum).name)
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, _stop)
     while tp.t < a.t_end - 1e-12:
         n += 1
         dt_nom = min(dt_nom * 1.2, a.dt_max) if n > 1 else dt_nom
@@ -141,6 +148,8 @@ def main(argv=None) -> int:
             if rank0:
                 print(f"burst at t = {tp.t:.3f}: interface speed {rate:.3g} c; largest velocity change "
                       f"{acc[k].max():.3g} at ξ = {X[k, 0]:.3f}, z = {X[k, 1]:.3f} (rank 0's part)", flush=True)
+        if stop and failure is None:
+            failure = f"interrupted ({stop[0]}) at t = {tp.t:.3f}, step {n}"
         if burst or failure or (times and tp.t >= times[0] - 1e-9):
             if not (burst or failure):
                 times.pop(0)
