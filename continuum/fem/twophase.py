@@ -271,7 +271,6 @@ class TwoPhaseFront:
             ell = s.slip_zone
             no_slip = heaviside(self.phi - ell, 0.5 * ell)
             F += s.bed_penalty * no_slip * (u[0] + c) * v[0] * self.ds(self.tags["bed"])
-            self.no_slip_weight = no_slip
         if self.layer:
             p_end = (1.0 - self.r) * math.cos(self.theta) * heaviside_integral(1.0 - x[1], self.w)
             F += p_end * ufl.inner(n, v) * self.ds(self.tags["in_grain"])
