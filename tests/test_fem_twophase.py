@@ -317,3 +317,10 @@ def test_validation_average_of_a_run(tmp_path):
     assert r["alpha_1.25"]["front_length_sim"] == pytest.approx(
         r["alpha_1.25"]["front_length_theory"], rel=2e-3)
     assert r["alpha_1"]["rms"] > 0.1
+    # the tabulated comparisons: the same RMS at H = 1/2, the seed's inflection-tangent
+    # convention, and the front with the measured α(H) (here 5/4 everywhere: the 5/4 front)
+    tab = r["tabulated"]
+    assert tab["alpha_1.25"]["rms"] == pytest.approx(r["alpha_1.25"]["rms"], abs=2e-4)
+    assert tab["alpha_1.25"]["rms_inflection_tangent"] < 2e-3
+    assert tab["alpha_measured"]["rms"] < 1e-3 and tab["alpha_measured"]["rms_inflection_tangent"] < 2e-3
+    assert tab["alpha_1"]["rms_inflection_tangent"] > 0.1

@@ -229,6 +229,34 @@ def main(argv=None) -> int:
     return 0 if failure is None else 1
 
 
+def seed_comparisons(x, H, al, case: FrontCase) -> dict:
+    """The simulated H(ξ/h∞) against the seed's fronts with α = 1 and 5/4 and against the
+    front with the simulation's own α(H) (case 4, `travelling.VariableAlphaFront`), each
+    tabulated and compared by `travelling.compare_with_profile`: RMS over 0.1 < H < 0.95 aligned
+    at H = 1/2 and with the seed's inflection-tangent convention, and the 0.2-0.8 lengths."""
+    from continuum.physics.travelling import (VariableAlphaFront, alpha_of_h_from_columns,
+                                              compare_with_profile)
+    res = {}
+    Hg = np.linspace(0.01, 0.99, 600)
+    for alpha in (1.0, 1.25):
+        th = case.theory(alpha)
+        X, Ht = th.profile(0.01 if th.has_tail else 0.0, 0.99, 2000)
+        o = np.argsort(X)                  # compare_with_profile takes ξ increasing
+        try:
+            res[f"alpha_{alpha:g}"] = compare_with_profile(x, H, X[o] / th.slope_excess, Ht[o])
+        except Exception as e:  # noqa: BLE001  (a transient profile may not cross H = 0.2)
+            res[f"alpha_{alpha:g}"] = {"error": str(e)}
+    try:
+        a_of_h, da_of_h = alpha_of_h_from_columns(H, al, 0.05)
+        vf = VariableAlphaFront(case.rheo, case.theta, case.froude_number, a_of_h, da_of_h)
+        xv = vf.xi_over_h(Hg)
+        o = np.argsort(xv)
+        res["alpha_measured"] = compare_with_profile(x, H, xv[o], Hg[o])
+    except Exception as e:  # noqa: BLE001
+        res["alpha_measured"] = {"error": str(e)}
+    return res
+
+
 def average_front(out, t_min: float) -> dict:
     """`physics.twophase.time_average` of out/transient_profiles.csv from t_min, compared with
     the seed's fronts at the run's Fr (`travelling.compare_with_theory`, RMS over 0.1 < H <
@@ -248,6 +276,7 @@ def average_front(out, t_min: float) -> dict:
                              for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)}}
     for alpha in (1.0, 1.25):
         res[f"alpha_{alpha:g}"] = compare_with_theory(r["xi"], H, case.theory(alpha))
+    res["tabulated"] = seed_comparisons(r["xi"], H, r["alpha_mean"], case)
     return res
 
 
@@ -299,6 +328,7 @@ def compare(out, case: FrontCase, steady: bool) -> dict:
         X, Ht = th.profile(0.01 if th.has_tail else 0.0, 0.99, 800)
         ax1.plot(X / th.slope_excess - float(th.X(0.5)) / th.slope_excess, Ht, style,
                  label=f"depth-averaged, α = {alpha:g}")
+    res["tabulated"] = seed_comparisons(x, H, al, case)
     ax1.set_xlim(-40, 25)
     ax1.set_ylabel("H = h / h∞")
     ax1.legend(fontsize=8)
