@@ -324,3 +324,33 @@ def test_validation_average_of_a_run(tmp_path):
     assert tab["alpha_1.25"]["rms_inflection_tangent"] < 2e-3
     assert tab["alpha_measured"]["rms"] < 1e-3 and tab["alpha_measured"]["rms_inflection_tangent"] < 2e-3
     assert tab["alpha_1"]["rms_inflection_tangent"] > 0.1
+
+
+def test_validation_resume_continues_to_the_same_result(tmp_path):
+    # a run to t = 0.6 in one go and the same run stopped at 0.3 then resumed: the same
+    # profiles, snapshots and history (the snapshot at 0.3 makes both land on it)
+    script = os.path.join(REPO, "validation", "front_twophase.py")
+    common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
+              "--snap", "0.3,0.6", "--checkpoint-every", "0"]
+    run = lambda *extra: subprocess.run([sys.executable, script, *common, *extra], env=ENV,  # noqa: E731
+                                        capture_output=True, text=True, timeout=600)
+    a, b = tmp_path / "a", tmp_path / "b"
+    for p in (run("--t-end", "0.6", "--out", str(a)), run("--t-end", "0.3", "--out", str(b)),
+              run("--t-end", "0.6", "--resume", str(b))):
+        assert p.returncode == 0, p.stderr[-2000:]
+    for name in ("front_profile.csv", "transient_profiles.csv"):
+        x = np.genfromtxt(a / name, delimiter=",", skip_header=1)
+        y = np.genfromtxt(b / name, delimiter=",", skip_header=1)
+        assert x.shape == y.shape and np.array_equal(x, y, equal_nan=True), name
+    ha = np.genfromtxt(a / "history.csv", delimiter=",", names=True)
+    hb = np.genfromtxt(b / "history.csv", delimiter=",", names=True)
+    for k in ha.dtype.names:
+        if k != "wall":
+            assert np.array_equal(ha[k], hb[k], equal_nan=True), k
+    sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    assert sa["steps"] == sb["steps"] == 21 and sa["t"] == sb["t"]
+    # a different setting is refused in one line
+    p = run("--t-end", "0.9", "--resume", str(b), "--nz", "10")
+    lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]

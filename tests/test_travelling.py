@@ -77,6 +77,13 @@ def test_variable_alpha_front():
         lhs = fr**2 * ((1 + 0.3 * H) * dHdxi + H * 0.3 * dHdxi) - fr**2 * dHdxi
         mu = R.mu(f.I_theta * H**-1.5)
         assert lhs == pytest.approx(H * (math.tan(TH) - mu - dHdxi), rel=1e-6)
+    # the vectorised grid integration against the adaptive quadrature, near both singular ends
+    Hg = np.concatenate([np.linspace(0.01, 0.99, 300), Hs])
+    grid = v.xi_over_h_grid(Hg)
+    assert np.allclose(grid[-5:], v.xi_over_h(Hs), rtol=1e-9, atol=1e-9)
+    assert np.allclose(grid[[0, 150, 299]], v.xi_over_h(Hg[[0, 150, 299]]), rtol=1e-9, atol=1e-9)
+    with pytest.raises(ParameterError, match="^H = 1"):
+        v.xi_over_h_grid([0.5, 1.0])
 
 
 # ---------------------------------------------------------------- film, critical depth, jump

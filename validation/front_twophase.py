@@ -4,6 +4,9 @@
         [--bed-refine 2] [--slip-zone 0.125] [--slip-friction MU_B] [--no-volume-correction]
         [--length-up 40] [--length-down 25] [--eta-air 1e-3] [--rho-air 1e-2] [--contact-slip 0]
         [--out results/front_twophase] [--reuse]
+    python validation/front_twophase.py --resume DIR [--t-end T]   (same settings: continues the
+        run in DIR from its checkpoint, written every --checkpoint-every 50 steps, at the end
+        and on SIGTERM/SIGINT, to the same result as an uninterrupted run)
     python validation/front_twophase.py --compare DIR_A DIR_B
     python validation/front_twophase.py --average DIR T_MIN
 
@@ -70,6 +73,10 @@ def main(argv=None) -> int:
                     help="do not shift the level set to the tracked grain volume at each "
                          "re-initialisation")
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
+    ap.add_argument("--checkpoint-every", type=int, default=50,
+                    help="write a checkpoint to --out every this many steps (0: only at the end)")
+    ap.add_argument("--resume", metavar="DIR",
+                    help="continue the run whose checkpoint is in DIR (same settings; --t-end may be larger)")
     ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
                     help="max |ΔH| (where H > 0.1) and Δξ_tip between two runs' transient profiles "
                          "at their common snapshot times; writes DIR_A/convergence.json")
@@ -99,6 +106,22 @@ def main(argv=None) -> int:
         return 0
     comm = MPI.COMM_WORLD
     rank0 = comm.rank == 0
+    if a.resume:
+        a.out = a.resume
+        if not os.path.isfile(os.path.join(a.resume, "checkpoint.json")):
+            if rank0:
+                print(f"front_twophase: error: resume = {a.resume}: valid range is a directory with "
+                      f"checkpoint.json (none there)", file=sys.stderr)
+            return 2
+        saved = json.load(open(os.path.join(a.resume, "checkpoint.json")))["settings"]
+        mine = run_settings(a)
+        diff = {k: (saved.get(k), v) for k, v in mine.items() if saved.get(k) != v}
+        if diff:
+            k, (was, now) = next(iter(diff.items()))
+            if rank0:
+                print(f"front_twophase: error: {k} = {now}: valid range is {was} (the checkpoint's; "
+                      f"a resumed run keeps its settings)", file=sys.stderr)
+            return 2
     os.makedirs(a.out, exist_ok=True)
     case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
@@ -126,6 +149,29 @@ def main(argv=None) -> int:
     times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
     dt_nom, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
     failure, halvings, burst_snapped = None, 0, False
+    if a.resume:
+        meta = tp.load_checkpoint(a.resume)
+        L = meta["loop"]
+        n, dt_nom, dt_prev, halvings = L["n"], L["dt_nom"], L["dt_prev"], L["halvings"]
+        burst_snapped, hist = L["burst_snapped"], L["hist"]
+        profiles = [tuple(r) for r in L["profiles"]]
+        t0 -= L["wall"]
+        times = [t for t in times if t > tp.t + 1e-9]
+        if os.path.isfile(os.path.join(a.resume, "snapshots.npz")):
+            z = np.load(os.path.join(a.resume, "snapshots.npz"))
+            snaps = [(float(t), uu, ph) for t, uu, ph in zip(z["t"], z["u"], z["phi"])]
+        if rank0:
+            print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
+
+    def checkpoint():
+        loop = {"n": n, "dt_nom": dt_nom, "dt_prev": dt_prev, "halvings": halvings,
+                "burst_snapped": burst_snapped, "hist": hist, "profiles": profiles,
+                "wall": time.perf_counter() - t0}
+        if rank0 and snaps:
+            np.savez(os.path.join(a.out, "snapshots.tmp.npz"), t=np.array([q[0] for q in snaps]),
+                     u=np.array([q[1] for q in snaps]), phi=np.array([q[2] for q in snaps]))
+            os.replace(os.path.join(a.out, "snapshots.tmp.npz"), os.path.join(a.out, "snapshots.npz"))
+        tp.save_checkpoint(a.out, {"settings": run_settings(a), "loop": loop})
     stop = []   # SIGTERM / SIGINT: finish the step, write everything, exit non-zero
 
     def _stop(signum, _frame):
@@ -189,6 +235,10 @@ def main(argv=None) -> int:
             profiles.extend((tp.t, x, h, al) for x, h, al in zip(cs["xi"], cs["h"], cs["alpha"]))
         if failure:
             break
+        if a.checkpoint_every and n % a.checkpoint_every == 0:
+            checkpoint()
+    if failure is None or failure.startswith("interrupted"):
+        checkpoint()      # a finished or interrupted run can be continued (--resume)
     col = tp.columns()
     wet = col["h"] > 0.01
     last = hist[-1] if hist else {}
@@ -229,6 +279,16 @@ def main(argv=None) -> int:
     return 0 if failure is None else 1
 
 
+RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
+               "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
+               "bed_refine", "reinit_every", "volume_correction")
+
+
+def run_settings(a) -> dict:
+    """The arguments a resumed run must share with the checkpoint's run."""
+    return {k: getattr(a, k) for k in RESUME_KEYS}
+
+
 def seed_comparisons(x, H, al, case: FrontCase) -> dict:
     """The simulated H(ξ/h∞) against the seed's fronts with α = 1 and 5/4 and against the
     front with the simulation's own α(H) (case 4, `travelling.VariableAlphaFront`), each
@@ -249,7 +309,7 @@ def seed_comparisons(x, H, al, case: FrontCase) -> dict:
     try:
         a_of_h, da_of_h = alpha_of_h_from_columns(H, al, 0.05)
         vf = VariableAlphaFront(case.rheo, case.theta, case.froude_number, a_of_h, da_of_h)
-        xv = vf.xi_over_h(Hg)
+        xv = vf.xi_over_h_grid(Hg)
         o = np.argsort(xv)
         res["alpha_measured"] = compare_with_profile(x, H, xv[o], Hg[o])
     except Exception as e:  # noqa: BLE001

@@ -606,6 +606,54 @@ class TwoPhaseFront:
         x, f = zip(*self.comm.allgather((self.xs[i[bed]], self.phi.x.array[bed])))
         return contact_points(np.concatenate(x), np.concatenate(f))
 
+    # ------------------------------------------------------------ checkpoints
+    _SCALARS = ("t", "V_target", "volume0", "volume_defect", "shift", "n_trapped")
+
+    def save_checkpoint(self, directory, meta: dict) -> None:
+        """Everything a step reads: the BDF2 levels U_n, U_{n-1}, φ and φ_n, the tracked grain
+        volume and the last correction, t. One file per rank (local arrays: a resume needs the
+        same number of ranks), written under a temporary name and renamed, so that an
+        interruption leaves the previous checkpoint; ``meta`` (the caller's loop state, JSON)
+        goes with it from rank 0."""
+        import json
+        import os
+        from pathlib import Path
+        d = Path(directory)
+        r = self.comm.rank
+        tmp = d / f"checkpoint.{r}.tmp.npz"
+        np.savez(tmp, U_n=self.U_n.x.array, U_nm1=self.U_nm1.x.array, phi=self.phi.x.array,
+                 phi_n=self.phi_n.x.array)
+        os.replace(tmp, d / f"checkpoint.{r}.npz")
+        if r == 0:
+            full = {"ranks": self.comm.size, "ndofs": int(self.U.x.array.size),
+                    "front": {k: getattr(self, k) for k in self._SCALARS}, **meta}
+            with open(d / "checkpoint.tmp.json", "w") as fh:
+                json.dump(full, fh, default=float)
+            os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
+        self.comm.Barrier()
+
+    def load_checkpoint(self, directory) -> dict:
+        """Restore a `save_checkpoint` state (U ← U_n); returns the caller's meta."""
+        import json
+        from pathlib import Path
+        d = Path(directory)
+        with open(d / "checkpoint.json") as fh:
+            meta = json.load(fh)
+        if meta["ranks"] != self.comm.size:
+            raise ParameterError("resume", str(d), f"a checkpoint of {self.comm.size} rank(s)",
+                                 f"it was written by {meta['ranks']}: resume with the same number of ranks")
+        z = np.load(d / f"checkpoint.{self.comm.rank}.npz")
+        if z["U_n"].size != self.U.x.array.size:
+            raise ParameterError("resume", str(d), "a checkpoint of the same mesh and settings",
+                                 f"{z['U_n'].size} local values against {self.U.x.array.size}")
+        for f, key in ((self.U_n, "U_n"), (self.U_nm1, "U_nm1"), (self.phi, "phi"), (self.phi_n, "phi_n")):
+            f.x.array[:] = z[key]
+        self.U.x.array[:] = self.U_n.x.array
+        for k in self._SCALARS:
+            v = meta["front"][k]
+            setattr(self, k, int(v) if k == "n_trapped" else float(v))
+        return meta
+
     # ------------------------------------------------------------ columns
     def columns(self) -> dict:
         """h, q (front frame), α (lab frame), mean u per column, and the top of the grains."""

@@ -168,6 +168,22 @@ class VariableAlphaFront:
     def xi_over_h(self, H):
         return self.X(H) / self.base.slope_excess
 
+    def xi_over_h_grid(self, H, n_gauss: int = 10):
+        """ξ/h∞ at many depths at once: 10-point Gauss on each interval between consecutive
+        depths (and 1/2), summed outward from H = 1/2; `X` (adaptive quadrature per depth) is
+        the check (tests). Depths in (0, 1), any order."""
+        H = np.asarray(H, dtype=float)
+        if np.any(~((H > 0) & (H < 1))):
+            raise ParameterError("H", float(H[~((H > 0) & (H < 1))][0]), "(0, 1)")
+        nodes = np.unique(np.concatenate([H, [0.5]]))
+        xg, wg = np.polynomial.legendre.leggauss(n_gauss)
+        a, b = nodes[:-1, None], nodes[1:, None]
+        pts = 0.5 * (a + b) + 0.5 * (b - a) * xg[None, :]
+        seg = (0.5 * (b - a) * wg[None, :] * self.dX_dH(pts.ravel()).reshape(pts.shape)).sum(axis=1)
+        X = np.concatenate([[0.0], np.cumsum(seg)])
+        X -= X[np.searchsorted(nodes, 0.5)]
+        return np.interp(H, nodes, X) / self.base.slope_excess
+
 
 # ---------------------------------------------------------------- the film and the toe
 def travelling_wave_bracket(h, q, c, alpha, theta):
