@@ -30,7 +30,9 @@ def test_profile_is_the_uniform_mu_of_I_solution():
     P_over_rho_s = PHI * b.G * math.cos(TH) * (h - z)  # P/ρ_s
     I = gamma * D / np.sqrt(P_over_rho_s)
     assert np.max(np.abs(R.mu(I) - math.tan(TH))) < 1e-6
-    assert u[0] == 0.0
+    # no slip: h^{3/2} - (h - 0)^{3/2}, zero up to the rounding of the power (which differs
+    # between numpy's scalar and SIMD paths on some CPUs: -6e-17 m/s measured)
+    assert abs(u[0]) <= 1e-14 * abs(u[-1])
 
 
 def test_mean_surface_froude_consistency():

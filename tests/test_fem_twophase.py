@@ -203,7 +203,9 @@ def test_contact_line_slip_keeps_the_contact_point_with_the_front():
     # becomes a film later); with it the grains touch the bed up to ξ = 3.0
     _, xb, pb = _front(1.0)
     tip = xb[pb > 0].max()
-    assert tip >= 3.0 and np.all(pb[xb < tip] > 0)
+    # the node at ξ = 3 (its coordinate is 3 up to the rounding of the graded mesh: 3 - 4e-16
+    # on some CPUs)
+    assert tip >= 3.0 - 1e-12 and np.all(pb[xb < tip] > 0)
     _, xb0, pb0 = _front(0.0)
     assert xb0[pb0 > 0].max() <= 2.5
 
@@ -218,7 +220,7 @@ def test_slip_zone_lets_the_flow_carry_the_contact_point(mu_b):
     # <= 2.5)
     tp, xb, pb = _front(0.0, slip_zone=0.125, slip_friction=mu_b)
     tip = xb[pb > 0].max()
-    assert tip >= 3.0 and np.all(pb[xb < tip] > 0)
+    assert tip >= 3.0 - 1e-12 and np.all(pb[xb < tip] > 0)
     # and away from the contact line the bed is no-slip (the penalty: slip ~ tau_b / beta)
     X = tp.V0.tabulate_dof_coordinates()
     u = tp.U.sub(0).collapse().x.array.reshape(-1, 2)
