@@ -328,14 +328,19 @@ def test_validation_average_of_a_run(tmp_path):
     assert tab["alpha_1"]["rms_inflection_tangent"] > 0.1
 
 
-def test_validation_resume_continues_to_the_same_result(tmp_path):
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
     # a run to t = 0.6 in one go and the same run stopped at 0.3 then resumed: the same
-    # profiles, snapshots and history (the snapshot at 0.3 makes both land on it)
+    # profiles, snapshots and history (the snapshot at 0.3 makes both land on it); on two
+    # ranks each writes its own part of the checkpoint
+    if ranks > 1 and MPIRUN is None:
+        pytest.skip("no mpirun")
+    prefix = [] if ranks == 1 else [MPIRUN, "-n", str(ranks)]
     script = os.path.join(REPO, "validation", "front_twophase.py")
     common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
               "--snap", "0.3,0.6", "--checkpoint-every", "0"]
-    run = lambda *extra: subprocess.run([sys.executable, script, *common, *extra], env=ENV,  # noqa: E731
-                                        capture_output=True, text=True, timeout=600)
+    run = lambda *extra: subprocess.run([*prefix, sys.executable, script, *common, *extra],  # noqa: E731
+                                        env=ENV, capture_output=True, text=True, timeout=600)
     a, b = tmp_path / "a", tmp_path / "b"
     for p in (run("--t-end", "0.6", "--out", str(a)), run("--t-end", "0.3", "--out", str(b)),
               run("--t-end", "0.6", "--resume", str(b))):
