@@ -1,0 +1,90 @@
+"""Benchmark of the two-phase (level-set) front at the seed's Fr = 2 (the issue's performance item).
+
+The Fr = 2 front sits on a layer unstable to roll waves (docs/theory.md §11), so there is no
+steady state to time. This times a fixed stretch of the march instead: `--steps` BDF2 steps at
+dt = 0.05 after `--warm` steps from the seed's front, with the default settings of
+validation/front_twophase.py (dx 0.25, nz 10, bed rows halved, slip zone `--slip-zone`).
+It prints, as medians of `--repeat` runs: DOFs, set-up time, wall time per step and per unit
+time, Newton iterations per step, and the split of a step between the Jacobian assembly,
+residual assembly, linear solves (MUMPS) and the rest (level-set advection, re-initialisation,
+volume correction, diagnostics).
+
+Run:  python bench/bench_twophase.py [--repeat 3] [--steps 40] [--warm 20] [--slip-zone 0.0625]
+"""
+import argparse
+import statistics
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from continuum.fem.solver import SolverOptions
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+from continuum.front_case import FrontCase
+
+
+def one_run(a, comm):
+    t0 = time.perf_counter()
+    case = FrontCase(froude=a.froude, eps_gamma=1e-3, delta_p=1e-3)
+    # the defaults of validation/front_twophase.py (27 648 DOFs at dx 0.25, nz 10)
+    s = TwoPhaseSettings(length_up=40.0, length_down=25.0, dx_front=a.dx, nz=a.nz, dx_max=1.5,
+                         slip_zone=a.slip_zone)
+    tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
+    tp.initial_state()
+    setup = time.perf_counter() - t0
+    dt, dt_prev, n = 0.005, None, 0
+    while n < a.warm:                      # the start-up ramp of validation/front_twophase.py
+        n += 1
+        dt = min(dt * 1.2, 0.05) if n > 1 else dt
+        tp.step(dt, dt_prev, "bdf2" if n > 1 else "be")
+        tp.accept(dt, n)
+        dt_prev = dt
+    tot = {"newton": 0, "jac": 0.0, "res": 0.0, "lin": 0.0, "solve": 0.0}
+    t1 = time.perf_counter()
+    t_start = tp.t
+    for _ in range(a.steps):
+        n += 1
+        dt = min(dt * 1.2, 0.05)
+        rep = tp.step(dt, dt_prev, "bdf2")
+        tp.accept(dt, n)
+        dt_prev = dt
+        tot["newton"] += rep["iterations"]
+        tot["jac"] += rep["time_jacobian_assembly"]
+        tot["res"] += rep["time_residual_assembly"]
+        tot["lin"] += rep["time_linear_solve"]
+        tot["solve"] += rep["time_total"]
+    wall = time.perf_counter() - t1
+    dofs = tp.W.dofmap.index_map.size_global * tp.W.dofmap.index_map_bs
+    return {"dofs": dofs, "setup": setup, "per_step": wall / a.steps,
+            "per_unit_time": wall / (tp.t - t_start), "newton_per_step": tot["newton"] / a.steps,
+            "jacobian": tot["jac"] / wall, "residual": tot["res"] / wall, "linear": tot["lin"] / wall,
+            "other": 1.0 - tot["solve"] / wall}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--steps", type=int, default=40)
+    ap.add_argument("--warm", type=int, default=20)
+    ap.add_argument("--froude", type=float, default=2.0)
+    ap.add_argument("--dx", type=float, default=0.25)
+    ap.add_argument("--nz", type=int, default=10)
+    ap.add_argument("--slip-zone", type=float, default=0.0625)
+    a = ap.parse_args()
+    comm = MPI.COMM_WORLD
+    runs = [one_run(a, comm) for _ in range(a.repeat)]
+    if comm.rank == 0:
+        med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+        print(f"two-phase front, Fr = {a.froude:g}, dx {a.dx:g}, nz {a.nz}, {comm.size} rank(s), "
+              f"median of {a.repeat} ({a.steps} steps after {a.warm}):")
+        print(f"  DOFs {med['dofs']:.0f}, set-up {med['setup']:.1f} s, {med['per_step']:.3f} s per step, "
+              f"{med['per_unit_time']:.1f} s per unit time h_inf/sqrt(g h_inf), "
+              f"{med['newton_per_step']:.2f} Newton iterations per step")
+        print(f"  of a step: Jacobian assembly {med['jacobian']:.0%}, residual assembly {med['residual']:.0%}, "
+              f"linear solves {med['linear']:.0%}, level set and diagnostics {med['other']:.0%}")
+        spread = np.ptp([r["per_step"] for r in runs]) / med["per_step"]
+        print(f"  spread of the per-step time over the repeats: {spread:.0%}")
+
+
+if __name__ == "__main__":
+    main()
