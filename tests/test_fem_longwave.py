@@ -34,3 +34,24 @@ def test_inertial_flux_at_fr_03(rows):
     assert inert["nu_fem"] / rows[0]["nu_fem"] - 1 == pytest.approx(
         inert["nu_theory"] / rows[0]["nu_theory"] - 1, rel=0.03)
     assert all(max(r["newton_iterations"]) < 20 for r in rows)
+
+
+def test_two_ranks_give_the_serial_flux(rows, tmp_path):
+    import json
+    import os
+    import shutil
+    import subprocess
+    mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
+    if mpirun is None:
+        pytest.skip("no mpirun")
+    env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
+    script = str(Path(__file__).resolve().parents[1] / "validation" / "longwave_flux.py")
+    p = subprocess.run([mpirun, "-n", "2", sys.executable, script, "--nz", "6", "--dx", "1",
+                        "--width", "48", "--froude", "0.3", "--out", str(tmp_path)],
+                       env=env, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.count("Fr 0.3 Stokes") == 1                 # rank 0 prints, once
+    mpi = json.loads((tmp_path / "summary.json").read_text())["cases"]
+    for a, b in zip(rows, mpi):
+        assert b["nu_fem"] == pytest.approx(a["nu_fem"], rel=1e-9)
