@@ -134,11 +134,11 @@ def long_wave(law: LocalLaw, tan_theta: float, c_wave: float | None = None,
     s = np.linspace(1.0, 0.0, n)                      # bed (s = 1) to surface (s = 0)
     z = 1.0 - s**2
     depth = s**2                                       # h - z
-    # the surface node has p = 0: evaluate the singular factors at a node a hair below
-    # and weight them by (h - z), which vanishes there (their products are finite)
-    ds_eps = 1e-300
-    T0 = tan_theta * np.maximum(depth, ds_eps)
-    p0 = np.maximum(depth, ds_eps)
+    # the surface node has p = 0, where F_T, F_p ~ 1/sqrt(p): evaluate them just below it
+    # (finite); they enter only as (h - z) F_T, (h - z) F_p, whose limit 0 is set below
+    p_floor = 1e-300
+    T0 = tan_theta * np.maximum(depth, p_floor)
+    p0 = np.maximum(depth, p_floor)
     uz = law.F(T0, p0)
     u0 = _cumulative(uz, z)
     dhu = uz[0] - uz
