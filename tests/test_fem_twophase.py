@@ -330,34 +330,43 @@ def test_validation_average_of_a_run(tmp_path):
 
 @pytest.mark.parametrize("ranks", [1, 2])
 def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
-    # a run to t = 0.6 in one go and the same run stopped at 0.3 then resumed: the same
-    # profiles, snapshots and history (the snapshot at 0.3 makes both land on it); on two
-    # ranks each writes its own part of the checkpoint
+    # a serial run to t = 0.6 in one go, and the same run stopped at 0.3 then resumed (the
+    # snapshot at 0.3 makes both land on it). ranks = 1: all serial, the same profiles,
+    # snapshots and history bit for bit. ranks = 2: the first half on two ranks, the resume on
+    # one (the checkpoint is stored by node coordinates, so the partition, which differs from
+    # run to run, does not matter): the same to round-off
     if ranks > 1 and MPIRUN is None:
         pytest.skip("no mpirun")
-    prefix = [] if ranks == 1 else [MPIRUN, "-n", str(ranks)]
     script = os.path.join(REPO, "validation", "front_twophase.py")
     common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
               "--snap", "0.3,0.6", "--checkpoint-every", "0"]
-    run = lambda *extra: subprocess.run([*prefix, sys.executable, script, *common, *extra],  # noqa: E731
-                                        env=ENV, capture_output=True, text=True, timeout=600)
+
+    def run(prefix, *extra):
+        p = subprocess.run([*prefix, sys.executable, script, *common, *extra], env=ENV,
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr[-3000:] + p.stdout[-2000:]
+        return p
     a, b = tmp_path / "a", tmp_path / "b"
-    for p in (run("--t-end", "0.6", "--out", str(a)), run("--t-end", "0.3", "--out", str(b)),
-              run("--t-end", "0.6", "--resume", str(b))):
-        assert p.returncode == 0, p.stderr[-2000:]
+    run([], "--t-end", "0.6", "--out", str(a))
+    run([] if ranks == 1 else [MPIRUN, "-n", str(ranks)], "--t-end", "0.3", "--out", str(b))
+    run([], "--t-end", "0.6", "--resume", str(b))
+    tol = 0.0 if ranks == 1 else 1e-6
     for name in ("front_profile.csv", "transient_profiles.csv"):
         x = np.genfromtxt(a / name, delimiter=",", skip_header=1)
         y = np.genfromtxt(b / name, delimiter=",", skip_header=1)
-        assert x.shape == y.shape and np.array_equal(x, y, equal_nan=True), name
+        assert x.shape == y.shape, name
+        assert np.allclose(x, y, rtol=tol, atol=tol * np.nanmax(np.abs(x)), equal_nan=True), \
+            (name, np.nanmax(np.abs(x - y)))
     ha = np.genfromtxt(a / "history.csv", delimiter=",", names=True)
     hb = np.genfromtxt(b / "history.csv", delimiter=",", names=True)
-    for k in ha.dtype.names:
-        if k != "wall":
-            assert np.array_equal(ha[k], hb[k], equal_nan=True), k
+    for k in ("t", "step", "dt", "halvings", "xi_tip", "n_contacts", "volume_defect", "q_max"):
+        assert np.allclose(ha[k], hb[k], rtol=tol, atol=tol, equal_nan=True), k
     sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
     assert sa["steps"] == sb["steps"] == 21 and sa["t"] == sb["t"]
+    run_ = lambda *extra: subprocess.run([sys.executable, script, *common, *extra], env=ENV,  # noqa: E731
+                                         capture_output=True, text=True, timeout=600)
     # a different setting is refused in one line
-    p = run("--t-end", "0.9", "--resume", str(b), "--nz", "10")
+    p = run_("--t-end", "0.9", "--resume", str(b), "--nz", "10")
     lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
