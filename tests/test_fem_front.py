@@ -249,3 +249,44 @@ def test_discontinuous_pressure_conserves_mass_cell_by_cell():
         out[pressure] = np.max(np.abs(b.array)) / f.c
     assert out["discontinuous"] < 1e-10
     assert out["continuous"] > 1e3 * out["discontinuous"]
+
+
+RESUME_SCRIPT = """
+import json, sys
+from mpi4py import MPI
+from continuum.fem.front import run_front
+from continuum.front_case import FrontCase
+case, out, t_end, resume = json.loads(sys.argv[1]), sys.argv[2], float(sys.argv[3]), sys.argv[4]
+s = run_front(FrontCase(**dict(case, t_end=t_end)), out, MPI.COMM_WORLD, progress=False,
+              checkpoint_every=4, resume=resume or None)
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps({"steps": s["steps"], "t": s["t_reached"]}))
+"""
+
+
+def test_resume_on_two_ranks_from_a_two_rank_checkpoint(tmp_path):
+    """The checkpoint is keyed independently of the partition, which differs between runs on
+    two ranks: the first half on two ranks, the rest resumed on two ranks (another partition),
+    against a serial run without interruption."""
+    import csv
+    import shutil
+    mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
+    if mpirun is None:
+        pytest.skip("no mpirun")
+    env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
+
+    def run(prefix, out, t_end, resume=""):
+        p = subprocess.run([*prefix, sys.executable, "-c", RESUME_SCRIPT, json.dumps(STEADY), str(out),
+                            str(t_end), str(resume)], env=env, capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr[-3000:]
+        return json.loads(p.stdout.strip().splitlines()[-1])
+    run([mpirun, "-n", "2"], tmp_path / "a", 2.0)
+    r = run([mpirun, "-n", "2"], tmp_path / "a", 4.0, tmp_path / "a")
+    s = run([], tmp_path / "b", 4.0)
+    assert r["steps"] == s["steps"] and r["t"] == pytest.approx(s["t"], rel=1e-12)
+
+    def h(d):
+        return np.array([float(x["h"]) for x in csv.DictReader(open(d / "front_profile.csv"))])
+    ha, hb = h(tmp_path / "a"), h(tmp_path / "b")
+    assert np.max(np.abs(ha - hb)) < 1e-9 * np.max(hb)

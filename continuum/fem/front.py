@@ -614,17 +614,21 @@ class TravellingFront:
     def save_checkpoint(self, directory, case_dict: dict) -> None:
         """Everything the march needs to continue exactly: t, the next and previous steps,
         h, the BDF2 levels U_n, U_{n-1}, the mesh velocity, the mass budget and the history.
-        One file per rank (local arrays; a resume needs the same number of ranks), written to
+        One file per rank (its owned values, keyed independently of the partition), written to
         a temporary name and renamed, so that an interruption leaves the previous one."""
         import json
         import os
         from pathlib import Path
 
+        from continuum.fem import checkpoint as ck
+
         d = Path(directory)
         r = self.comm.rank
         tmp = d / f"checkpoint.{r}.tmp.npz"
-        np.savez(tmp, h=self.h, U_n=self.U_n.x.array, U_nm1=self.U_nm1.x.array, w=self.w.x.array,
-                 mass0=self.mass0, inflow=getattr(self, "_inflow_total", 0.0))
+        # the fields keyed independently of the partition (continuum.fem.checkpoint); h and the
+        # mass budget are the same on every rank
+        np.savez(tmp, h=self.h, mass0=self.mass0, inflow=getattr(self, "_inflow_total", 0.0),
+                 **ck.save_groups(*self._checkpoint_groups()))
         os.replace(tmp, d / f"checkpoint.{r}.npz")
         if r == 0:
             meta = {"t": self.t, "dt_next": self.dt_next, "dt_prev": self.dt_prev, "ranks": self.comm.size,
@@ -635,23 +639,32 @@ class TravellingFront:
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
         self.comm.Barrier()
 
+    def _checkpoint_groups(self):
+        from continuum.fem import checkpoint as ck
+        if not hasattr(self, "_ckpt_groups"):
+            self._ckpt_groups = ck.mixed_groups(self.W, "W") + [ck.plain_group(self.w.function_space, "w")]
+        arrays = {"W0": {"U_n": self.U_n.x.array, "U_nm1": self.U_nm1.x.array},
+                  "w": {"w": self.w.x.array}}
+        arrays["W1"] = arrays["W0"]
+        return self._ckpt_groups, arrays
+
     def load_checkpoint(self, directory) -> dict:
-        """Restore a `save_checkpoint` state; returns its metadata (t, steps, history)."""
+        """Restore a `save_checkpoint` state on any number of ranks; returns its metadata
+        (t, steps, history)."""
         import json
         from pathlib import Path
 
         d = Path(directory)
         with open(d / "checkpoint.json") as fh:
             meta = json.load(fh)
-        if meta["ranks"] != self.comm.size:
-            raise SolveError(f"checkpoint in {d} was written by {meta['ranks']} rank(s), this run has "
-                             f"{self.comm.size}: resume with the same number of ranks", {})
-        z = np.load(d / f"checkpoint.{self.comm.rank}.npz")
-        for f, key in ((self.U_n, "U_n"), (self.U_nm1, "U_nm1"), (self.w, "w")):
-            f.x.array[:] = z[key]
-        self.U.x.array[:] = self.U_n.x.array
+        from continuum.fem import checkpoint as ck
+
+        parts = [np.load(d / f"checkpoint.{r}.npz") for r in range(meta["ranks"])]
+        z = parts[0]
         self.h = np.array(z["h"])
-        self._place_nodes(self.h)
+        self._place_nodes(self.h)          # the keys are the coordinates of the moved mesh
+        ck.load_groups(*self._checkpoint_groups(), parts, str(d))
+        self.U.x.array[:] = self.U_n.x.array
         self.mass0, self._inflow_total = float(z["mass0"]), float(z["inflow"])
         self.t, self.dt_next, self.dt_prev = meta["t"], meta["dt_next"], meta["dt_prev"]
         return meta

@@ -608,42 +608,30 @@ class TwoPhaseFront:
 
     # ------------------------------------------------------------ checkpoints
     _SCALARS = ("t", "V_target", "volume0", "volume_defect", "shift", "n_trapped")
-    _CKPT_FUNCS = {"W0": ("U_n", "U_nm1"), "W1": ("U_n", "U_nm1"), "L": ("phi", "phi_n")}
-
-    def _checkpoint_spaces(self):
-        """(key, dof coordinates, indices into the parent array (nodes × block), owned count)
-        for the velocity and pressure parts of W and for the level-set space (cached).
-        Values are stored by coordinates: the mesh partition on several ranks is not the same
-        from run to run (measured: a resume that assumed it failed on two ranks)."""
-        if not hasattr(self, "_ckpt_spaces"):
-            tabs = []
-            for i in (0, 1):
-                Vi, m = self.W.sub(i).collapse()
-                bs = Vi.dofmap.index_map_bs
-                tabs.append((f"W{i}", Vi.tabulate_dof_coordinates()[:, :2],
-                             np.asarray(m).reshape(-1, bs), Vi.dofmap.index_map.size_local))
-            X = self.L.tabulate_dof_coordinates()[:, :2]
-            tabs.append(("L", X, np.arange(len(X)).reshape(-1, 1), self.L.dofmap.index_map.size_local))
-            self._ckpt_spaces = tabs
-        return self._ckpt_spaces
+    def _checkpoint_groups(self):
+        from continuum.fem import checkpoint as ck
+        if not hasattr(self, "_ckpt_groups"):
+            self._ckpt_groups = ck.mixed_groups(self.W, "W") + [ck.plain_group(self.L, "L")]
+        arrays = {"W0": {"U_n": self.U_n.x.array, "U_nm1": self.U_nm1.x.array},
+                  "L": {"phi": self.phi.x.array, "phi_n": self.phi_n.x.array}}
+        arrays["W1"] = arrays["W0"]
+        return self._ckpt_groups, arrays
 
     def save_checkpoint(self, directory, meta: dict) -> None:
         """Everything a step reads: the BDF2 levels U_n, U_{n-1}, φ and φ_n (each rank its owned
-        values with their coordinates), the tracked grain volume and the last correction, t.
-        Written under temporary names and renamed, so that an interruption leaves the previous
-        checkpoint; ``meta`` (the caller's loop state, JSON) goes with it from rank 0."""
+        values, keyed independently of the partition: `continuum.fem.checkpoint`), the tracked
+        grain volume and the last correction, t. Written under temporary names and renamed, so
+        that an interruption leaves the previous checkpoint; ``meta`` (the caller's loop state,
+        JSON) goes with it from rank 0."""
         import json
         import os
         from pathlib import Path
+
+        from continuum.fem import checkpoint as ck
         d = Path(directory)
         r = self.comm.rank
-        data = {}
-        for key, X, m, n_own in self._checkpoint_spaces():
-            data[f"{key}_x"] = X[:n_own]
-            for name in self._CKPT_FUNCS[key]:
-                data[f"{key}_{name}"] = getattr(self, name).x.array[m[:n_own]]
         tmp = d / f"checkpoint.{r}.tmp.npz"
-        np.savez(tmp, **data)
+        np.savez(tmp, **ck.save_groups(*self._checkpoint_groups()))
         os.replace(tmp, d / f"checkpoint.{r}.npz")
         if r == 0:
             full = {"ranks": self.comm.size, "ndofs": int(self.W.dofmap.index_map.size_global),
@@ -654,24 +642,17 @@ class TwoPhaseFront:
         self.comm.Barrier()
 
     def load_checkpoint(self, directory) -> dict:
-        """Restore a `save_checkpoint` state (U ← U_n), on any number of ranks: every rank reads
-        all the parts and takes its nodes by coordinates. Returns the caller's meta."""
+        """Restore a `save_checkpoint` state (U ← U_n) on any number of ranks; returns the
+        caller's meta."""
         import json
         from pathlib import Path
+
+        from continuum.fem import checkpoint as ck
         d = Path(directory)
         with open(d / "checkpoint.json") as fh:
             meta = json.load(fh)
         parts = [np.load(d / f"checkpoint.{r}.npz") for r in range(meta["ranks"])]
-        for key, X, m, _ in self._checkpoint_spaces():
-            Xs = np.concatenate([z[f"{key}_x"] for z in parts])
-            index = {tuple(k): i for i, k in enumerate(np.round(Xs, 9))}
-            rows = np.array([index.get(tuple(k), -1) for k in np.round(X, 9)])
-            if len(Xs) != len(index) or np.any(rows < 0):
-                raise ParameterError("resume", str(d), "a checkpoint of the same mesh and settings",
-                                     f"{int(np.sum(rows < 0))} of this mesh's nodes are not in it")
-            for name in self._CKPT_FUNCS[key]:
-                vals = np.concatenate([z[f"{key}_{name}"] for z in parts])
-                getattr(self, name).x.array[m] = vals[rows]
+        ck.load_groups(*self._checkpoint_groups(), parts, str(d))
         self.U.x.array[:] = self.U_n.x.array
         for k in self._SCALARS:
             v = meta["front"][k]

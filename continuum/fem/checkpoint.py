@@ -1,0 +1,92 @@
+"""Partition-independent checkpoints of FEM Functions.
+
+The partition of the same mesh, and so each rank's local numbering, differs from run to run on
+several ranks (measured with dolfinx 0.5.2: `mesh.create_rectangle` on 2 ranks gave three
+different splits in four runs), so local arrays cannot simply be written and read back. Here
+each rank writes the values of the degrees of freedom it owns with a key that does not depend
+on the partition:
+
+* a node of a continuous space: its coordinates (x, z, -1);
+* a degree of freedom of a discontinuous space (each belongs to one cell): the midpoint of its
+  cell and its index in the cell (x_c, z_c, j).
+
+A resume, on any number of ranks, reads every part and takes its local (owned and ghost)
+values by key. For a moving mesh, the geometry must first be put back where it was when the
+checkpoint was written (the keys are the current coordinates).
+
+A group is (name, V, m): V a collapsed (non-mixed) space and m the indices, nodes × block size,
+of its values in the parent Function's array (the map of `W.sub(i).collapse()`, or
+arange(n·bs) for a plain space).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from continuum.errors import ParameterError
+from continuum.fem import compat
+
+_ROUND = 9     # decimals of the keys (coordinates in units of h∞: nodes are ≥ 1e-3 apart)
+
+
+def mixed_groups(W, name: str, n_sub: int = 2) -> list:
+    """One group per sub-space of a mixed space (velocity, pressure)."""
+    out = []
+    for i in range(n_sub):
+        Vi, m = W.sub(i).collapse()
+        out.append((f"{name}{i}", Vi, np.asarray(m).reshape(-1, Vi.dofmap.index_map_bs)))
+    return out
+
+
+def plain_group(V, name: str) -> tuple:
+    """The group of a plain (possibly blocked) space."""
+    bs = V.dofmap.index_map_bs
+    n = V.dofmap.index_map.size_local + V.dofmap.index_map.num_ghosts
+    return (name, V, np.arange(n * bs).reshape(-1, bs))
+
+
+def _keys(V) -> np.ndarray:
+    """(local nodes, 3) partition-independent keys of V's nodes (owned and ghost)."""
+    msh = V.mesh
+    cd = compat.cell_dofs(V)
+    n_nodes = V.dofmap.index_map.size_local + V.dofmap.index_map.num_ghosts
+    counts = np.bincount(cd.ravel(), minlength=n_nodes)
+    keys = np.full((n_nodes, 3), np.nan)
+    if counts.max() <= 1:              # discontinuous: each node in one cell
+        x = msh.geometry.x[:, :2]
+        mid = x[compat.geometry_dofmap(msh)].mean(axis=1)
+        j = np.broadcast_to(np.arange(cd.shape[1]), cd.shape)
+        keys[cd.ravel(), :2] = np.repeat(mid, cd.shape[1], axis=0)
+        keys[cd.ravel(), 2] = j.ravel()
+    else:
+        keys[:, :2] = V.tabulate_dof_coordinates()[:n_nodes, :2]
+        keys[:, 2] = -1.0
+    return np.round(keys, _ROUND)
+
+
+def save_groups(groups, arrays: dict) -> dict:
+    """npz entries of this rank's owned values: ``arrays`` maps a group name to
+    {field: the parent Function's array}."""
+    out = {}
+    for name, V, m in groups:
+        n_own = V.dofmap.index_map.size_local
+        out[f"{name}__keys"] = _keys(V)[:n_own]
+        for field, arr in arrays[name].items():
+            out[f"{name}__{field}"] = np.asarray(arr)[m[:n_own]]
+    return out
+
+
+def load_groups(groups, arrays: dict, parts, where: str) -> None:
+    """Fill ``arrays`` (name → {field: array to fill in place}) from the npz ``parts`` of
+    every rank; raises ParameterError naming ``where`` if a node is missing."""
+    for name, V, m in groups:
+        K = np.concatenate([z[f"{name}__keys"] for z in parts])
+        index = {tuple(k): i for i, k in enumerate(K)}
+        mine = _keys(V)
+        rows = np.array([index.get(tuple(k), -1) for k in mine])
+        if len(index) != len(K) or np.any(rows < 0):
+            raise ParameterError("resume", where, "a checkpoint of the same mesh and settings",
+                                 f"{int(np.sum(rows < 0))} of this mesh's {len(mine)} local nodes "
+                                 f"({name}) are not in it")
+        for field, arr in arrays[name].items():
+            vals = np.concatenate([z[f"{name}__{field}"] for z in parts])
+            arr[m] = vals[rows]
