@@ -370,3 +370,30 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
     lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
+
+
+def test_reinitialisation_can_leave_the_contact_corner_alone():
+    # the same φ (doubled: not a distance) re-initialised with r = 0.5 and with r = 0: within r
+    # of the bed's contact point φ is kept, elsewhere it is the r = 0 distance exactly
+    from dataclasses import replace
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    r = 0.5
+    s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
+                         bed_refine=1, reinit_keep_contact=r)
+    tp, t0 = TwoPhaseFront(case, s), TwoPhaseFront(case, replace(s, reinit_keep_contact=0.0))
+    t0.initial_state()
+    start = 2.0 * t0.phi.x.array
+    cps = t0.contact_points()
+    assert len(cps) == 1
+    for f in (tp, t0):
+        f.phi.x.array[:] = start
+        f.reinitialise()
+    X = tp.L.tabulate_dof_coordinates()
+    near = np.hypot(X[:, 0] - cps[0], X[:, 1]) < r
+    assert near.sum() >= 3
+    assert np.array_equal(tp.phi.x.array[near], start[near])
+    assert np.array_equal(tp.phi.x.array[~near], t0.phi.x.array[~near])
+    assert not np.allclose(t0.phi.x.array[near], start[near])     # r = 0 does change them
+    from continuum.errors import ParameterError
+    with pytest.raises(ParameterError, match="reinit_keep_contact"):
+        TwoPhaseSettings(reinit_keep_contact=-1.0)

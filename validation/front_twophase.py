@@ -69,6 +69,9 @@ def main(argv=None) -> int:
                     help="rate at which light fluid under grains (below 0.3 h_inf) leaves (0: off)")
     ap.add_argument("--bed-refine", type=int, default=2)
     ap.add_argument("--reinit-every", type=int, default=5)
+    ap.add_argument("--reinit-keep-contact", type=float, default=0.0,
+                    help="leave the level set un-re-initialised within this distance (h_inf) of "
+                         "the bed's contact points (0: off)")
     ap.add_argument("--no-volume-correction", dest="volume_correction", action="store_false",
                     help="do not shift the level set to the tracked grain volume at each "
                          "re-initialisation")
@@ -129,7 +132,7 @@ def main(argv=None) -> int:
                          slip_zone=a.slip_zone, slip_friction=a.slip_friction,
                          air_escape=a.air_escape,
                          volume_correction=a.volume_correction,
-                         reinit_every=a.reinit_every,
+                         reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
                          eta_air=a.eta_air, rho_ratio=a.rho_air)
     tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
     tp.initial_state()
@@ -281,7 +284,7 @@ def main(argv=None) -> int:
 
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
-               "bed_refine", "reinit_every", "volume_correction")
+               "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction")
 
 
 def run_settings(a) -> dict:

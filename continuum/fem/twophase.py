@@ -76,6 +76,10 @@ class TwoPhaseSettings:
     eta_air: float = 1e-3
     ls_width: float = 1.0       # half-width of H in cells (dz units)
     reinit_every: int = 5
+    reinit_keep_contact: float = 0.0   # r (h∞): the re-initialisation leaves φ unchanged within r
+                                # of the bed's contact points (0: everywhere re-initialised); the
+                                # re-initialisation at the contact corner is the measured source of
+                                # the grain sink and of the pinned tip (docs/front.md)
     phi_cap: float = 0.5        # the level set is the distance truncated at ±phi_cap (h∞)
     contact_slip: float = 0.0   # δ_cl in bed rows: the level set moves with u(ξ, δ_cl) below δ_cl
                                 # (the earlier level-set-only contact line; 0: the flow's u)
@@ -119,6 +123,8 @@ class TwoPhaseSettings:
             raise ParameterError("air_escape", self.air_escape, "[0, inf)")
         if self.slip_friction is not None and not self.slip_friction >= 0:
             raise ParameterError("slip_friction", self.slip_friction, "[0, inf)")
+        if not (self.reinit_keep_contact >= 0 and math.isfinite(self.reinit_keep_contact)):
+            raise ParameterError("reinit_keep_contact", self.reinit_keep_contact, "[0, inf) h_inf")
         for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1), ("bed_refine", 1)):
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo:
@@ -483,7 +489,14 @@ class TwoPhaseFront:
         # a narrow-band distance: truncated at ±phi_cap (≫ the band half-width w), so that the
         # inflow values and the far field agree (an untruncated -36 next to the inflow's value
         # made SUPG overshoot above zero at the outlet: spurious grains, measured)
-        self.phi.x.array[:] = sign * np.minimum(dist, self.s.phi_cap)
+        new = sign * np.minimum(dist, self.s.phi_cap)
+        r = self.s.reinit_keep_contact
+        if r > 0:
+            cps = self.contact_points()
+            if len(cps):
+                d_cp = np.min(np.hypot(xyz[:, 0, None] - cps[None, :], xyz[:, 1, None]), axis=1)
+                new = np.where(d_cp < r, self.phi.x.array, new)
+        self.phi.x.array[:] = new
         self.phi.x.scatter_forward()
 
     # ------------------------------------------------------------ stepping
