@@ -271,8 +271,7 @@ def test_resume_on_two_ranks_from_a_two_rank_checkpoint(tmp_path):
     import csv
     import shutil
     mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
-    if mpirun is None:
-        pytest.skip("no mpirun")
+    assert mpirun is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
     env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
            "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
 

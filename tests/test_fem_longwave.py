@@ -42,8 +42,7 @@ def test_two_ranks_give_the_serial_flux(rows, tmp_path):
     import shutil
     import subprocess
     mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
-    if mpirun is None:
-        pytest.skip("no mpirun")
+    assert mpirun is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
     env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
            "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
     script = str(Path(__file__).resolve().parents[1] / "validation" / "longwave_flux.py")

@@ -335,16 +335,15 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
     # snapshots and history bit for bit. ranks = 2: the first half on two ranks, the resume on
     # one (the checkpoint is stored by node coordinates, so the partition, which differs from
     # run to run, does not matter): the same to round-off
-    if ranks > 1 and MPIRUN is None:
-        pytest.skip("no mpirun")
+    assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
     script = os.path.join(REPO, "validation", "front_twophase.py")
     common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
               "--snap", "0.3,0.6", "--checkpoint-every", "0"]
 
-    def run(prefix, *extra):
+    def run(prefix, *extra, check=True):
         p = subprocess.run([*prefix, sys.executable, script, *common, *extra], env=ENV,
                            capture_output=True, text=True, timeout=600)
-        assert p.returncode == 0, p.stderr[-3000:] + p.stdout[-2000:]
+        assert not check or p.returncode == 0, p.stderr[-3000:] + p.stdout[-2000:]
         return p
     a, b = tmp_path / "a", tmp_path / "b"
     run([], "--t-end", "0.6", "--out", str(a))
@@ -363,10 +362,8 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
         assert np.allclose(ha[k], hb[k], rtol=tol, atol=tol, equal_nan=True), k
     sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
     assert sa["steps"] == sb["steps"] == 21 and sa["t"] == sb["t"]
-    run_ = lambda *extra: subprocess.run([sys.executable, script, *common, *extra], env=ENV,  # noqa: E731
-                                         capture_output=True, text=True, timeout=600)
     # a different setting is refused in one line
-    p = run_("--t-end", "0.9", "--resume", str(b), "--nz", "10")
+    p = run([], "--t-end", "0.9", "--resume", str(b), "--nz", "10", check=False)
     lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
