@@ -9,7 +9,13 @@ time, Newton iterations per step, and the split of a step between the Jacobian a
 residual assembly, linear solves (MUMPS) and the rest (level-set advection, re-initialisation,
 volume correction, diagnostics).
 
+Two Newton settings are timed (`--solvers`): "exact" (a new MUMPS LU every iteration, relative
+tolerance 1e-10, the setting before session 7) and "fast" (the default of the validation
+script: relative tolerance 1e-6, a new LU every 5 iterations and GMRES on the last one in
+between, `SolverOptions.lag`); the ratio of their times per unit time is printed.
+
 Run:  python bench/bench_twophase.py [--repeat 3] [--steps 40] [--warm 20] [--slip-zone 0.0625]
+          [--solvers exact,fast]
 """
 import argparse
 import statistics
@@ -23,13 +29,16 @@ from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
 from continuum.front_case import FrontCase
 
 
-def one_run(a, comm):
+SOLVERS = {"exact": dict(rtol=1e-10, lag=1), "fast": dict(rtol=1e-6, lag=5)}
+
+
+def one_run(a, comm, solver):
     t0 = time.perf_counter()
     case = FrontCase(froude=a.froude, eps_gamma=1e-3, delta_p=1e-3)
     # the defaults of validation/front_twophase.py (27 648 DOFs at dx 0.25, nz 10)
     s = TwoPhaseSettings(length_up=40.0, length_down=25.0, dx_front=a.dx, nz=a.nz, dx_max=1.5,
                          slip_zone=a.slip_zone)
-    tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
+    tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40, **SOLVERS[solver]))
     tp.initial_state()
     setup = time.perf_counter() - t0
     dt, dt_prev, n = 0.005, None, 0
@@ -70,13 +79,32 @@ def main():
     ap.add_argument("--dx", type=float, default=0.25)
     ap.add_argument("--nz", type=int, default=10)
     ap.add_argument("--slip-zone", type=float, default=0.0625)
+    ap.add_argument("--solvers", default="exact,fast")
     a = ap.parse_args()
     comm = MPI.COMM_WORLD
-    runs = [one_run(a, comm) for _ in range(a.repeat)]
+    names = a.solvers.split(",")
+    bad = [n for n in names if n not in SOLVERS]
+    if bad:
+        raise SystemExit(f"bench_twophase: error: solvers = {bad[0]}: valid are {sorted(SOLVERS)}")
+    # interleaved repeats, so that a slow spell of the machine hits every setting alike
+    runs = {n: [] for n in names}
+    for _ in range(a.repeat):
+        for n in names:
+            runs[n].append(one_run(a, comm, n))
+    per_unit = {}
+    for n in names:
+        per_unit[n] = report(a, comm, n, runs[n])
+    if comm.rank == 0 and len(names) > 1:
+        for n in names[1:]:
+            print(f"time per unit time, {names[0]} / {n}: {per_unit[names[0]] / per_unit[n]:.2f}")
+
+
+def report(a, comm, name, runs):
+    med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
     if comm.rank == 0:
-        med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
         print(f"two-phase front, Fr = {a.froude:g}, dx {a.dx:g}, nz {a.nz}, {comm.size} rank(s), "
-              f"median of {a.repeat} ({a.steps} steps after {a.warm}):")
+              f"Newton '{name}' {SOLVERS[name]}, median of {a.repeat} ({a.steps} steps after "
+              f"{a.warm}):")
         print(f"  DOFs {med['dofs']:.0f}, set-up {med['setup']:.1f} s, {med['per_step']:.3f} s per step, "
               f"{med['per_unit_time']:.1f} s per unit time h_inf/sqrt(g h_inf), "
               f"{med['newton_per_step']:.2f} Newton iterations per step")
@@ -84,6 +112,7 @@ def main():
               f"linear solves {med['linear']:.0%}, level set and diagnostics {med['other']:.0%}")
         spread = np.ptp([r["per_step"] for r in runs]) / med["per_step"]
         print(f"  spread of the per-step time over the repeats: {spread:.0%}")
+    return med["per_unit_time"]
 
 
 if __name__ == "__main__":

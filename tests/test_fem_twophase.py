@@ -314,6 +314,7 @@ def test_validation_average_of_a_run(tmp_path):
     assert p.returncode == 0, p.stderr[-2000:]
     r = json.loads((tmp_path / "average.json").read_text())
     assert r["times"] == [40.0, 60.0]
+    assert (tmp_path / "average_comparison.png").stat().st_size > 10_000
     assert r["max_std_H"] == pytest.approx(np.abs(wave[H > 0.1]).max(), rel=1e-9)
     assert r["alpha_1.25"]["rms"] < 1e-3
     assert r["alpha_1.25"]["front_length_sim"] == pytest.approx(
@@ -367,6 +368,14 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
     lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
+    # a checkpoint written before the Newton settings existed ran with exact Newton at 1e-10:
+    # resuming it with today's defaults is refused, naming the setting
+    ck = json.loads((b / "checkpoint.json").read_text())
+    for k in ("newton_rtol", "lag"):
+        del ck["settings"][k]
+    (b / "checkpoint.json").write_text(json.dumps(ck))
+    p = run([], "--t-end", "0.9", "--resume", str(b), check=False)
+    assert p.returncode == 2 and "error: newton_rtol = 1e-06: valid range is 1e-10" in p.stderr
 
 
 def test_reinitialisation_can_leave_the_contact_corner_alone():
@@ -394,3 +403,50 @@ def test_reinitialisation_can_leave_the_contact_corner_alone():
     from continuum.errors import ParameterError
     with pytest.raises(ParameterError, match="reinit_keep_contact"):
         TwoPhaseSettings(reinit_keep_contact=-1.0)
+
+
+def _march(options, steps=12):
+    from continuum.fem.solver import SolverOptions  # noqa: F401  (the options' type)
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
+                         bed_refine=1, slip_zone=0.125)
+    tp = TwoPhaseFront(case, s, options=options)
+    tp.initial_state()
+    dt, dt_prev, reps = 0.005, None, []
+    for n in range(1, steps + 1):
+        dt = min(1.2 * dt, 0.05) if n > 1 else dt
+        reps.append(tp.step(dt, dt_prev, "bdf2" if n > 1 else "be"))
+        tp.accept(dt, n)
+        dt_prev = dt
+    return tp, reps
+
+
+def test_lagged_lu_gives_the_exact_newton_solution():
+    # the same march, to the same tight tolerance, with a new LU every Newton iteration and
+    # with one every 5 (GMRES on the last LU in between): the same states to the tolerance
+    from continuum.fem.solver import SolverOptions
+    exact, r1 = _march(SolverOptions(max_it=40, rtol=1e-10, lag=1))
+    lagged, r5 = _march(SolverOptions(max_it=40, rtol=1e-10, lag=5))
+    u1, u5 = exact.U.x.array, lagged.U.x.array
+    assert np.abs(u5 - u1).max() < 1e-7 * np.abs(u1).max()
+    assert np.abs(lagged.phi.x.array - exact.phi.x.array).max() < 1e-8
+    assert all(r["converged"] and not r["exact_retry"] for r in r5)
+    # the lagged iterations used the old LU: more than one GMRES iteration somewhere
+    assert max(max(r["linear_iterations"]) for r in r5) > 1
+    assert max(max(r["linear_iterations"]) for r in r1) == 1
+
+
+def test_lagged_lu_falls_back_to_exact_newton_when_gmres_fails():
+    # GMRES asked for 1e-14 in 60 iterations on an old LU fails; the solve is repeated from
+    # its initial guess with exact Newton, which converges, and the report says so
+    from continuum.fem.solver import SolverOptions
+    exact, _ = _march(SolverOptions(max_it=40, rtol=1e-10, lag=1), steps=3)
+    tp, reps = _march(SolverOptions(max_it=40, rtol=1e-10, lag=5, lag_ksp_rtol=1e-14), steps=3)
+    assert all(r["converged"] for r in reps)
+    retried = [r for r in reps if r["exact_retry"]]
+    assert retried and all(r["lagged_attempt"]["reason"] == "DIVERGED_LINEAR_SOLVE" for r in retried)
+    assert np.abs(tp.U.x.array - exact.U.x.array).max() < 1e-7 * np.abs(exact.U.x.array).max()
+    with pytest.raises(ValueError, match="lag = 0"):
+        SolverOptions(lag=0).petsc_options()
+    with pytest.raises(ValueError, match="lag = 3"):
+        SolverOptions(lag=3, linear="iterative").petsc_options()

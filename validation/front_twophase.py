@@ -68,6 +68,11 @@ def main(argv=None) -> int:
     ap.add_argument("--air-escape", type=float, default=0.0,
                     help="rate at which light fluid under grains (below 0.3 h_inf) leaves (0: off)")
     ap.add_argument("--bed-refine", type=int, default=2)
+    ap.add_argument("--newton-rtol", type=float, default=1e-6,
+                    help="Newton's relative residual tolerance per step (docs/front.md, 'Cost')")
+    ap.add_argument("--lag", type=int, default=5,
+                    help="a new LU every LAG Newton iterations, GMRES on the last one in between "
+                         "(1 = exact Newton)")
     ap.add_argument("--reinit-every", type=int, default=5)
     ap.add_argument("--reinit-keep-contact", type=float, default=0.0,
                     help="leave the level set un-re-initialised within this distance (h_inf) of "
@@ -85,7 +90,8 @@ def main(argv=None) -> int:
                          "at their common snapshot times; writes DIR_A/convergence.json")
     ap.add_argument("--average", nargs=2, metavar=("DIR", "T_MIN"),
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
-                         "(a statistically steady front); writes DIR/average.json")
+                         "(a statistically steady front); writes DIR/average.json and "
+                         "DIR/average_comparison.png")
     a = ap.parse_args(argv)
     if a.average:
         res = average_front(a.average[0], float(a.average[1]))
@@ -118,6 +124,7 @@ def main(argv=None) -> int:
             return 2
         saved = json.load(open(os.path.join(a.resume, "checkpoint.json")))["settings"]
         mine = run_settings(a)
+        saved = {**OLD_DEFAULTS, **saved}
         diff = {k: (saved.get(k), v) for k, v in mine.items() if saved.get(k) != v}
         if diff:
             k, (was, now) = next(iter(diff.items()))
@@ -134,7 +141,8 @@ def main(argv=None) -> int:
                          volume_correction=a.volume_correction,
                          reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
                          eta_air=a.eta_air, rho_ratio=a.rho_air)
-    tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40))
+    tp = TwoPhaseFront(case, s, comm=comm,
+                       options=SolverOptions(max_it=40, rtol=a.newton_rtol, lag=a.lag))
     tp.initial_state()
     # the seed's α = 5/4 front at the inflow: below 0.99 the inflow's H = 1 shapes the front's
     # tail (the issue asks that a domain 1.5 times longer change H by < 1%)
@@ -284,7 +292,10 @@ def main(argv=None) -> int:
 
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
-               "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction")
+               "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
+               "newton_rtol", "lag")
+# the values of settings added later, in checkpoints written before them
+OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1}
 
 
 def run_settings(a) -> dict:
@@ -324,7 +335,6 @@ def average_front(out, t_min: float) -> dict:
     """`physics.twophase.time_average` of out/transient_profiles.csv from t_min, compared with
     the seed's fronts at the run's Fr (`travelling.compare_with_theory`, RMS over 0.1 < H <
     0.95, lengths 0.2-0.8), with the largest standard deviation of H where H > 0.1."""
-    from continuum.physics.travelling import compare_with_theory
     from continuum.physics.twophase import time_average
     path = os.path.join(out, "transient_profiles.csv")
     if not os.path.isfile(path):
@@ -337,9 +347,12 @@ def average_front(out, t_min: float) -> dict:
     res = {"times": r["times"].tolist(), "max_std_H": float(r["h_std"][H > 0.1].max()),
            "alpha_mean_at": {f"{hq:g}": float(r["alpha_mean"][np.argmin(np.abs(H - hq))])
                              for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)}}
-    for alpha in (1.0, 1.25):
-        res[f"alpha_{alpha:g}"] = compare_with_theory(r["xi"], H, case.theory(alpha))
-    res["tabulated"] = seed_comparisons(r["xi"], H, r["alpha_mean"], case)
+    times = r["times"]
+    label = (f"two-phase μ(I), mean of {times.size} snapshots, t = {times[0]:g}-{times[-1]:g} "
+             f"(not a steady state)")
+    x, al = r["xi"], r["alpha_mean"]      # transient_profiles.csv is in units of h_inf
+    res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
+                                 al, case, label, r["h_std"]))
     return res
 
 
@@ -370,18 +383,27 @@ def compare(out, case: FrontCase, steady: bool) -> dict:
     """H(ξ/h∞) and α(ξ) of front_profile.csv against the seed's fronts (α = 1, 5/4) at the
     simulated Fr, aligned at H = 1/2: RMS over 0.1 < H < 0.95 and the 0.2-0.8 front lengths
     (`travelling.compare_with_theory`); writes front_comparison.png."""
+    data = np.genfromtxt(os.path.join(out, "front_profile.csv"), delimiter=",", names=True)
+    x, H, al = data["xi"] / case.h, data["h"] / case.h, data["alpha"]
+    label = "two-phase μ(I)" + ("" if steady else " (transient)")
+    return comparison_figure(os.path.join(out, "front_comparison.png"), x, H, al, case, label)
+
+
+def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None) -> dict:
+    """The figure of `compare` (and of `--average`, with the band H ± its standard deviation
+    over the snapshots) and the comparisons it shows."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from continuum.physics.travelling import align_at_half, compare_with_theory
 
-    data = np.genfromtxt(os.path.join(out, "front_profile.csv"), delimiter=",", names=True)
-    x, H, al = data["xi"] / case.h, data["h"] / case.h, data["alpha"]
     res, fig = {}, plt.figure(figsize=(9, 6))
     ax1, ax2 = fig.add_subplot(211), fig.add_subplot(212)
     xa = align_at_half(x, H)
-    ax1.plot(xa, H, "k-", lw=2, label="two-phase μ(I)" + ("" if steady else " (transient)"))
+    if H_std is not None:
+        ax1.fill_between(xa, H - H_std, H + H_std, color="0.8", label="± standard deviation")
+    ax1.plot(xa, H, "k-", lw=2, label=label)
     for alpha, style in ((1.0, "b--"), (1.25, "r:")):
         th = case.theory(alpha)
         try:
@@ -404,7 +426,8 @@ def compare(out, case: FrontCase, steady: bool) -> dict:
     ax2.set_ylabel("α = h∫u²/(∫u)²")
     ax2.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "front_comparison.png"), dpi=100)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
     return res
 
 

@@ -37,6 +37,12 @@ class SolverOptions:
     line_search: str = "bt"        # bt, basic (full steps), l2, cp
     linear: str = "mumps"          # mumps (LU) or iterative
     ksp_rtol: float = 1e-4         # for linear = iterative (inexact Newton, docs/numerics.md)
+    # mumps only: refactorise every `lag` Newton iterations within a solve and, in between,
+    # solve with GMRES preconditioned by the last LU to a relative `lag_ksp_rtol` (an inexact
+    # Newton; 1 = exact Newton, a new LU every iteration). A solve that fails so is repeated
+    # from its initial guess with exact Newton before it is reported as failed.
+    lag: int = 1
+    lag_ksp_rtol: float = 1e-3
     schur: str = "pcd"             # iterative: Schur preconditioner, "pcd" or "mass"
     velocity_pc: str = "boomeramg"  # iterative: velocity block, "boomeramg" or "lu" (MUMPS)
     prefix: str = "continuum_"
@@ -46,11 +52,23 @@ class SolverOptions:
         o = {"snes_type": "newtonls", "snes_linesearch_type": self.line_search,
              "snes_rtol": self.rtol, "snes_atol": self.atol, "snes_stol": self.stol,
              "snes_max_it": self.max_it, "snes_max_funcs": 10 * self.max_it + 100}
+        if self.lag < 1:
+            raise ValueError(f"lag = {self.lag}: valid range is >= 1 (1 = a new LU every Newton "
+                             f"iteration)")
+        if self.lag > 1 and self.linear != "mumps":
+            raise ValueError(f"lag = {self.lag}: valid range is 1 with linear = {self.linear!r} "
+                             f"(a lagged preconditioner is for the MUMPS LU)")
         if self.linear == "mumps":
             o.update({"ksp_type": "preonly", "pc_type": "lu",
                       "pc_factor_mat_solver_type": "mumps",
                       # robust for the saddle point and for near-zero surface viscosity
                       "mat_mumps_icntl_14": 80, "mat_mumps_icntl_24": 1})
+            if self.lag > 1:
+                # within one solve only (not persisting across solves), so that a solve
+                # depends on its initial guess alone and a resumed march is bitwise the same
+                o.update({"ksp_type": "gmres", "ksp_rtol": self.lag_ksp_rtol, "ksp_max_it": 60,
+                          "ksp_gmres_restart": 60, "snes_lag_preconditioner": self.lag,
+                          "snes_lag_preconditioner_persists": False})
         elif self.linear == "iterative":
             if self.schur not in ("pcd", "mass"):
                 raise ValueError(f"schur = {self.schur!r}: pcd or mass")
@@ -81,7 +99,7 @@ class SolverOptions:
         else:
             raise ValueError(f"linear = {self.linear!r}: mumps or iterative")
         clash = set(self.extra) & {"snes_rtol", "snes_atol", "snes_stol", "snes_max_it",
-                                   "snes_linesearch_type"}
+                                   "snes_linesearch_type", "snes_lag_preconditioner"}
         if clash:  # a setting lives in one place
             raise ValueError(f"{sorted(clash)} are SolverOptions fields; set them there")
         o.update(self.extra)
@@ -226,9 +244,8 @@ class NewtonSolver:
         self.x = compat.petsc_vec(U).copy()
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(self.options.prefix)
+        self._write_options(self.options.petsc_options())
         opts = PETSc.Options()
-        for k, v in self.options.petsc_options().items():
-            opts[self.options.prefix + k] = v
         self.snes.setFunction(self._F, self.b)
         self.snes.setJacobian(self._J, self.A, self.P)
         self.snes.setFromOptions()
@@ -298,7 +315,56 @@ class NewtonSolver:
 
     # -------------------------------------------------------------- solve
     def solve(self, raise_on_failure: bool = True) -> dict:
-        """Solve from the current U; returns the report (raises SolveError on failure)."""
+        """Solve from the current U; returns the report (raises SolveError on failure).
+
+        With a lagged LU (``options.lag > 1``) a failed solve is repeated once from the same
+        initial guess with exact Newton; the report then has ``exact_retry`` True and the
+        times and counts of both attempts."""
+        x0 = compat.petsc_vec(self.U).copy()
+        report = self._solve_once()
+        report["exact_retry"] = False
+        if not report["converged"] and self.options.lag > 1:
+            first = report
+            x0.copy(compat.petsc_vec(self.U))
+            self.U.x.scatter_forward()
+            self._set_lag(1)
+            try:
+                report = self._solve_once()
+            finally:
+                self._set_lag(self.options.lag)
+            report["exact_retry"] = True
+            report["lagged_attempt"] = {k: first[k] for k in ("reason", "iterations", "residuals")}
+            for k in ("time_total", "time_residual_assembly", "time_jacobian_assembly",
+                      "time_linear_solve", "n_residual", "n_jacobian"):
+                report[k] += first[k]
+        x0.destroy()
+        if not report["converged"] and raise_on_failure:
+            res = ", ".join(f"{r:.3e}" for r in report["residuals"])
+            raise SolveError(f"Newton did not converge ({report['reason']}) after "
+                             f"{report['iterations']} iterations; residuals: [{res}]", report)
+        return report
+
+    def _write_options(self, values: dict):
+        """Our options, alone under our prefix: the database is global, and keys left by an
+        earlier solver with the same prefix (a lag, a GMRES tolerance) would otherwise be read
+        by this one."""
+        opts = PETSc.Options()
+        pre = self.options.prefix
+        for k in list(opts.getAll()):
+            if k.startswith(pre) and k[len(pre):] not in values:
+                opts.delValue(k)
+        for k, v in values.items():
+            opts[pre + k] = v
+
+    def _set_lag(self, lag: int):
+        # petsc4py 3.18 has no SNESSetLagPreconditioner: through the options database
+        values = self.options.petsc_options()
+        if "snes_lag_preconditioner" in values:
+            values["snes_lag_preconditioner"] = lag
+        self._write_options(values)
+        self.snes.setFromOptions()
+
+    def _solve_once(self) -> dict:
         self.times = {"residual": 0.0, "jacobian": 0.0}
         self.n_residual = self.n_jacobian = 0
         compat.petsc_vec(self.U).copy(self.x)
@@ -317,7 +383,7 @@ class NewtonSolver:
         residuals = [float(r) for r in hist]
         converged = error is None and reason > 0 and np.all(np.isfinite(residuals))
         assembly = self.times["residual"] + self.times["jacobian"]
-        report = {
+        return {
             "converged": bool(converged),
             "reason": reason_name(PETSc.SNES.ConvergedReason, reason) if error is None
             else error,
@@ -331,11 +397,6 @@ class NewtonSolver:
             "time_linear_solve": max(total - assembly, 0.0),
             "n_residual": self.n_residual, "n_jacobian": self.n_jacobian,
         }
-        if not converged and raise_on_failure:
-            res = ", ".join(f"{r:.3e}" for r in residuals)
-            raise SolveError(f"Newton did not converge ({report['reason']}) after "
-                             f"{report['iterations']} iterations; residuals: [{res}]", report)
-        return report
 
     def destroy(self):
         if self.schur is not None:
