@@ -450,3 +450,52 @@ def test_lagged_lu_falls_back_to_exact_newton_when_gmres_fails():
         SolverOptions(lag=0).petsc_options()
     with pytest.raises(ValueError, match="lag = 3"):
         SolverOptions(lag=3, linear="iterative").petsc_options()
+
+
+def _synthetic_run(d, froude, times=(40.0, 60.0), amp=0.01):
+    # the seed's alpha = 5/4 front at `froude` as snapshots with opposite waves (mean: the front)
+    case = FrontCase(froude=froude, eps_gamma=1e-3, delta_p=1e-3)
+    th = case.theory(1.25)
+    xi = np.arange(-59.875, 25.0, 0.25)
+    H = np.asarray(th.H_of_X(xi * th.slope_excess + float(th.X(0.5))))
+    wave = amp * np.sin(2.0 * np.pi * xi / 3.0) * (H > 0.05)
+    d.mkdir()
+    with open(d / "transient_profiles.csv", "w") as f:
+        f.write("t,xi,h,alpha\n")
+        for k, t in enumerate(times):
+            for x, h, w in zip(xi, H, wave):
+                f.write(f"{t},{x},{h + (-1) ** k * w},1.25\n")
+    (d / "summary.json").write_text(json.dumps({"froude": case.froude_number, "steady": False}))
+    return xi, H, np.abs(wave[H > 0.1]).max()
+
+
+def test_data_rescaled_figure_of_time_means(tmp_path):
+    # two synthetic runs, Fr 0.5 and 2, each the alpha = 5/4 front plus opposite waves: each
+    # mean is compared with its own Fr's fronts (RMS ~ 0 against 5/4); bad input in one line
+    script = os.path.join(REPO, "validation", "front_data_rescaled.py")
+    runs = {fr: _synthetic_run(tmp_path / f"fr{fr:g}", fr) for fr in (2.0, 0.5)}
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, script, f"{tmp_path / 'fr2'}:30", f"{tmp_path / 'fr0.5'}:30",
+                        "--out", str(out)], env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    s = json.loads((out / "summary.json").read_text())
+    frs = [r["froude"] for r in s["runs"]]
+    assert frs == sorted(frs) and frs[0] == pytest.approx(0.5, rel=1e-3) and frs[1] == pytest.approx(2.0, rel=1e-3)
+    for r in s["runs"]:
+        c = r["comparison"]
+        assert r["t_window"] == [40.0, 60.0] and r["snapshots"] == 2 and r["run_steady"] is False
+        assert r["max_std_H"] == pytest.approx(runs[round(r["froude"], 1)][2], rel=1e-6)
+        assert c["alpha_1.25"]["rms"] < 1e-3 and c["alpha_measured"]["rms"] < 1e-3
+    # alpha = 1 is further from the 5/4 front at Fr 2 than at Fr 0.5 (inertia, (alpha - 1) Fr^2)
+    assert s["runs"][1]["comparison"]["alpha_1"]["rms"] > 3 * s["runs"][0]["comparison"]["alpha_1"]["rms"]
+    d = np.genfromtxt(out / "fronts.csv", delimiter=",", names=True)
+    assert d.size == sum(len(x) for x, _, _ in runs.values())
+    for fr, (xi, H, _) in runs.items():
+        sel = np.isclose(d["fr"], fr, rtol=1e-3)
+        assert np.allclose(d["h_mean"][sel], H, atol=1e-7)
+    for f in ("fronts.png", "alpha.png"):
+        assert (out / f).stat().st_size > 10_000
+    p = subprocess.run([sys.executable, script, f"{tmp_path / 'fr2'}:70"], env=ENV,
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0 and "Traceback" not in p.stderr
+    assert p.stderr.strip().splitlines()[-1].startswith("front_data_rescaled: error: T_MIN = 70")

@@ -437,6 +437,8 @@ def _figure(path, xg, zg, snaps, c, steady):
     import matplotlib.pyplot as plt
     if not snaps:
         return
+    if len(snaps) > 6:      # many snapshots (for time averages): six of them, the last included
+        snaps = [snaps[i] for i in np.unique(np.linspace(0, len(snaps) - 1, 6).round().astype(int))]
     fig, axs = plt.subplots(len(snaps), 1, figsize=(12, 2.4 * len(snaps)), squeeze=False)
     for ax, (t, u, ph) in zip(axs[:, 0], snaps):
         m = ax.pcolormesh(xg, zg, u[..., 0] + c, cmap="RdBu_r", vmin=-2 * c, vmax=2 * c, shading="auto")

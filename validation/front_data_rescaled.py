@@ -1,0 +1,140 @@
+"""Case 1 over a dry bed at several Fr: the seed's Fig. data_rescaled with two-phase simulations
+in place of experiments, and α(ξ) for each Fr.
+
+Reads finished runs of validation/front_twophase.py (one directory per Fr) and, for each, the
+mean of its snapshot profiles at t >= T_MIN (`physics.twophase.time_average`: above the
+roll-wave threshold Fr_c = 0.64 there is no steady front, docs/theory.md §11, so a time mean is
+what can be compared). Writes results/front_data_rescaled/:
+- fronts.png: H = h/h∞ against ξ/h∞ aligned at H = 1/2 for each run (the band is ± the
+  standard deviation over the snapshots), with the depth-averaged fronts at the run's Fr, α = 5/4
+  in the run's colour, and α = 1 in black (one curve: with α = 1 the front does not depend on
+  Fr, checked to 1e-6 at Fr 0.5-3), as in the seed's figure;
+- alpha.png: the mean α(ξ) of each run;
+- fronts.csv (fr, xi, h_mean, h_std, alpha_mean), summary.json (for each run: Fr, the averaging
+  window, `steady` of the run, RMS against α = 1, 5/4 and the measured-α(H) front at H = 1/2 and
+  in the inflection-tangent convention, the 0.2-0.8 lengths).
+
+Run:  python validation/front_data_rescaled.py RUN_DIR:T_MIN [RUN_DIR:T_MIN ...] [--out DIR]
+      (the runs and their commands: README, "The front at several Froude numbers")
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from continuum.front_case import FrontCase  # noqa: E402
+
+
+def load_run(arg: str) -> dict:
+    """RUN_DIR:T_MIN → the run's summary and its time-mean profile (units of h∞)."""
+    from continuum.physics.twophase import time_average
+    d, sep, t_min = arg.rpartition(":")
+    if not sep:
+        raise SystemExit(f"front_data_rescaled: error: run = {arg}: valid form is RUN_DIR:T_MIN")
+    try:
+        t_min = float(t_min)
+    except ValueError:
+        raise SystemExit(f"front_data_rescaled: error: T_MIN = {t_min!r} in {arg}: valid range "
+                         f"is a number (the start of the averaging window)") from None
+    for f in ("summary.json", "transient_profiles.csv"):
+        if not os.path.isfile(os.path.join(d, f)):
+            raise SystemExit(f"front_data_rescaled: error: run = {d}: valid range is a finished "
+                             f"run of validation/front_twophase.py ({f} missing)")
+    summ = json.load(open(os.path.join(d, "summary.json")))
+    p = np.genfromtxt(os.path.join(d, "transient_profiles.csv"), delimiter=",", names=True)
+    t_last = float(p["t"].max())
+    if t_min > t_last:
+        raise SystemExit(f"front_data_rescaled: error: T_MIN = {t_min:g} for {d}: valid range is "
+                         f"<= {t_last:g} (its last snapshot)")
+    r = time_average(p["t"], p["xi"], p["h"], p["alpha"], t_min)
+    return {"dir": d, "summary": summ, "t_min": t_min, **r}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", metavar="RUN_DIR:T_MIN")
+    ap.add_argument("--out", default="results/front_data_rescaled")
+    a = ap.parse_args(argv)
+    runs = sorted((load_run(r) for r in a.runs), key=lambda r: r["summary"]["froude"])
+    os.makedirs(a.out, exist_ok=True)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from continuum.physics.travelling import align_at_half
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from front_twophase import seed_comparisons
+
+    colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(runs)))
+    f1, ax = plt.subplots(figsize=(9, 5))
+    f2, bx = plt.subplots(figsize=(9, 3.5))
+    summary, rows = {"runs": []}, []
+    for r, col in zip(runs, colours):
+        fr = r["summary"]["froude"]
+        case = FrontCase(froude=fr, eps_gamma=1e-3, delta_p=1e-3)
+        x, H, sd, al = r["xi"], r["h_mean"], r["h_std"], r["alpha_mean"]
+        xa = align_at_half(x, H)
+        n = len(r["times"])
+        ax.fill_between(xa, H - sd, H + sd, color=col, alpha=0.25, lw=0)
+        ax.plot(xa, H, "-", color=col, lw=2.5,
+                label=f"two-phase μ(I), Fr = {fr:.2f} (mean of {n}, t = {r['times'][0]:g}-{r['times'][-1]:g})")
+        # α = 1 removes Fr from the front (the inertial terms go as (α - 1) Fr²): one black
+        # curve for all runs, as in the seed's figure
+        for alpha in ((1.25, 1.0) if r is runs[0] else (1.25,)):
+            th = case.theory(alpha)
+            X, Ht = th.profile(0.01 if th.has_tail else 0.0, 0.99, 800)
+            lab = f"depth-averaged, α = 5/4, Fr = {fr:.2f}" if alpha > 1 else \
+                "depth-averaged, α = 1 (any Fr)"
+            ax.plot(X / th.slope_excess - float(th.X(0.5)) / th.slope_excess, Ht,
+                    ":" if alpha > 1 else "-", color=col if alpha > 1 else "k", lw=1.2, label=lab)
+        ok = H > 0.05
+        bx.plot(xa[ok], al[ok], "-", color=col, lw=2, label=f"Fr = {fr:.2f}")
+        comp = seed_comparisons(x, H, al, case)
+        summary["runs"].append({
+            "dir": r["dir"], "froude": fr, "t_window": [float(r["times"][0]), float(r["times"][-1])],
+            "snapshots": n, "run_steady": r["summary"].get("steady"),
+            "max_std_H": float(sd[H > 0.1].max()),
+            "alpha_mean_at": {f"{hq:g}": float(al[np.argmin(np.abs(H - hq))])
+                              for hq in (0.9, 0.6, 0.4, 0.3, 0.2)},
+            "comparison": comp})
+        rows += [(fr, xi, h, s, q) for xi, h, s, q in zip(x, H, sd, al)]
+    ax.set_xlim(-40, 25)
+    ax.set_ylim(-0.02, 1.1)
+    ax.set_xlabel("ξ / h∞ (H = 1/2 at 0)")
+    ax.set_ylabel("H = h / h∞")
+    ax.set_title("Fronts over a dry bed, θ = 27°: time means (no steady front above Fr_c = 0.64)")
+    ax.legend(fontsize=7, loc="lower left")
+    f1.tight_layout()
+    f1.savefig(os.path.join(a.out, "fronts.png"), dpi=110)
+    bx.axhline(1.25, color="r", ls=":", label="Bagnold 5/4")
+    bx.set_xlim(-40, 25)
+    bx.set_xlabel("ξ / h∞ (H = 1/2 at 0)")
+    bx.set_ylabel("α = h∫u²/(∫u)²")
+    bx.legend(fontsize=8)
+    f2.tight_layout()
+    f2.savefig(os.path.join(a.out, "alpha.png"), dpi=110)
+    with open(os.path.join(a.out, "fronts.csv"), "w") as f:
+        f.write("fr,xi,h_mean,h_std,alpha_mean\n")       # units of h_inf
+        for row in rows:
+            f.write(",".join(f"{v:.8g}" for v in row) + "\n")
+    with open(os.path.join(a.out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1, default=float)
+    for s in summary["runs"]:
+        t = s["comparison"]
+        print(f"Fr {s['froude']:.2f}, t {s['t_window'][0]:g}-{s['t_window'][1]:g}: RMS at H = 1/2 "
+              f"vs alpha = 1 {t['alpha_1']['rms']:.3f}, 5/4 {t['alpha_1.25']['rms']:.3f}, measured "
+              f"{t['alpha_measured']['rms']:.3f}; inflection tangent {t['alpha_1']['rms_inflection_tangent']:.3f}"
+              f" / {t['alpha_1.25']['rms_inflection_tangent']:.3f} / "
+              f"{t['alpha_measured']['rms_inflection_tangent']:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
