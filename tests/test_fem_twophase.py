@@ -301,7 +301,8 @@ def test_validation_average_of_a_run(tmp_path):
     th = case.theory(1.25)
     xi = np.arange(-39.875, 25.0, 0.25)
     H = np.asarray(th.H_of_X(xi * th.slope_excess + float(th.X(0.5))))
-    wave = 0.01 * np.sin(2.0 * np.pi * xi / 3.0) * (H > 0.05)
+    # the wave away from H = 1/2, so that both snapshots align alike (--average aligns at 1/2)
+    wave = 0.01 * np.sin(2.0 * np.pi * xi / 3.0) * (H > 0.6)
     with open(tmp_path / "transient_profiles.csv", "w") as f:
         f.write("t,xi,h,alpha\n")
         for t, sgn in ((40.0, 1.0), (60.0, -1.0)):
@@ -315,6 +316,7 @@ def test_validation_average_of_a_run(tmp_path):
     r = json.loads((tmp_path / "average.json").read_text())
     assert r["times"] == [40.0, 60.0]
     assert (tmp_path / "average_comparison.png").stat().st_size > 10_000
+    assert r["aligned_at_half"] and abs(r["drift"]) < 1e-12
     assert r["max_std_H"] == pytest.approx(np.abs(wave[H > 0.1]).max(), rel=1e-9)
     assert r["alpha_1.25"]["rms"] < 1e-3
     assert r["alpha_1.25"]["front_length_sim"] == pytest.approx(
@@ -458,7 +460,7 @@ def _synthetic_run(d, froude, times=(40.0, 60.0), amp=0.01):
     th = case.theory(1.25)
     xi = np.arange(-59.875, 25.0, 0.25)
     H = np.asarray(th.H_of_X(xi * th.slope_excess + float(th.X(0.5))))
-    wave = amp * np.sin(2.0 * np.pi * xi / 3.0) * (H > 0.05)
+    wave = amp * np.sin(2.0 * np.pi * xi / 3.0) * (H > 0.6)    # away from H = 1/2 (alignment)
     d.mkdir()
     with open(d / "transient_profiles.csv", "w") as f:
         f.write("t,xi,h,alpha\n")

@@ -135,3 +135,28 @@ def test_time_average_of_snapshots():
     assert time_average(t, xi, h, al, t_min=25.0)["times"].tolist() == [30.0, 40.0]
     with pytest.raises(ValueError):
         time_average(t, xi, h, al, t_min=50.0)
+
+
+def test_time_average_aligned_at_half_removes_a_drift():
+    # a front H = (1 - tanh(ξ - x0 - v t))/2 drifting at v = 0.1 through the frame, sampled on
+    # fixed columns: the fixed-ξ mean smears it, the aligned mean is the shape itself (to the
+    # linear interpolation's error, dx²/8 |H''| < 2e-3 at dx = 0.1), and the drift is v
+    from continuum.physics.twophase import time_average
+    x = np.linspace(-10.0, 10.0, 201)
+    ts = np.array([10.0, 15.0, 20.0, 25.0, 30.0])
+    v, x0 = 0.1, -1.0
+    rows = [(t, xx, 0.5 * (1 - np.tanh(xx - x0 - v * t)), 1.2 + 0.1 * np.tanh(xx - x0 - v * t))
+            for t in ts for xx in x]
+    t, xi, h, al = map(np.array, zip(*rows))
+    fixed = time_average(t, xi, h, al, t_min=10.0)
+    r = time_average(t, xi, h, al, t_min=10.0, align=True)
+    assert r["drift"] == pytest.approx(v, rel=1e-3)
+    assert np.allclose(r["xi_half"], x0 + v * ts, atol=2e-3)
+    shape = 0.5 * (1 - np.tanh(r["xi"]))
+    inner = np.abs(r["xi"]) < 8.0
+    assert np.max(np.abs(r["h_mean"] - shape)[inner]) < 2e-3
+    assert np.max(r["h_std"][inner]) < 2e-3
+    assert np.max(np.abs(fixed["h_mean"] - 0.5 * (1 - np.tanh(x - x0 - v * 20.0)))) > 0.02
+    ok = inner & np.isfinite(r["alpha_mean"])
+    assert ok.sum() > 100
+    assert np.max(np.abs(r["alpha_mean"] - (1.2 + 0.1 * np.tanh(r["xi"])))[ok]) < 2e-3

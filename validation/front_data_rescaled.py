@@ -2,7 +2,8 @@
 in place of experiments, and α(ξ) for each Fr.
 
 Reads finished runs of validation/front_twophase.py (one directory per Fr) and, for each, the
-mean of its snapshot profiles at t >= T_MIN (`physics.twophase.time_average`: above the
+mean of its snapshot profiles at t >= T_MIN, each aligned at H = 1/2 first
+(`physics.twophase.time_average(align=True)`; the drift of that point is reported): above the
 roll-wave threshold Fr_c = 0.64 there is no steady front, docs/theory.md §11, so a time mean is
 what can be compared). Writes results/front_data_rescaled/:
 - fronts.png: H = h/h∞ against ξ/h∞ aligned at H = 1/2 for each run (the band is ± the
@@ -52,7 +53,7 @@ def load_run(arg: str) -> dict:
     if t_min > t_last:
         raise SystemExit(f"front_data_rescaled: error: T_MIN = {t_min:g} for {d}: valid range is "
                          f"<= {t_last:g} (its last snapshot)")
-    r = time_average(p["t"], p["xi"], p["h"], p["alpha"], t_min)
+    r = time_average(p["t"], p["xi"], p["h"], p["alpha"], t_min, align=True)
     return {"dir": d, "summary": summ, "t_min": t_min, **r}
 
 
@@ -84,7 +85,7 @@ def main(argv=None) -> int:
         n = len(r["times"])
         ax.fill_between(xa, H - sd, H + sd, color=col, alpha=0.25, lw=0)
         ax.plot(xa, H, "-", color=col, lw=2.5,
-                label=f"two-phase μ(I), Fr = {fr:.2f} (mean of {n}, t = {r['times'][0]:g}-{r['times'][-1]:g})")
+                label=f"two-phase μ(I), Fr = {fr:.2f} (mean of {n} aligned, t = {r['times'][0]:g}-{r['times'][-1]:g})")
         # α = 1 removes Fr from the front (the inertial terms go as (α - 1) Fr²): one black
         # curve for all runs, as in the seed's figure
         for alpha in ((1.25, 1.0) if r is runs[0] else (1.25,)):
@@ -99,7 +100,7 @@ def main(argv=None) -> int:
         comp = seed_comparisons(x, H, al, case)
         summary["runs"].append({
             "dir": r["dir"], "froude": fr, "t_window": [float(r["times"][0]), float(r["times"][-1])],
-            "snapshots": n, "run_steady": r["summary"].get("steady"),
+            "snapshots": n, "run_steady": r["summary"].get("steady"), "drift": r["drift"],
             "max_std_H": float(sd[H > 0.1].max()),
             "alpha_mean_at": {f"{hq:g}": float(al[np.argmin(np.abs(H - hq))])
                               for hq in (0.9, 0.6, 0.4, 0.3, 0.2)},

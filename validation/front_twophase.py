@@ -342,14 +342,15 @@ def average_front(out, t_min: float) -> dict:
     d = np.genfromtxt(path, delimiter=",", names=True)
     summ = json.load(open(os.path.join(out, "summary.json")))
     case = FrontCase(froude=summ["froude"], eps_gamma=1e-3, delta_p=1e-3)
-    r = time_average(d["t"], d["xi"], d["h"], d["alpha"], t_min)
+    r = time_average(d["t"], d["xi"], d["h"], d["alpha"], t_min, align=True)
     H = r["h_mean"]
     res = {"times": r["times"].tolist(), "max_std_H": float(r["h_std"][H > 0.1].max()),
+           "aligned_at_half": True, "xi_half": r["xi_half"].tolist(), "drift": r["drift"],
            "alpha_mean_at": {f"{hq:g}": float(r["alpha_mean"][np.argmin(np.abs(H - hq))])
                              for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)}}
     times = r["times"]
-    label = (f"two-phase μ(I), mean of {times.size} snapshots, t = {times[0]:g}-{times[-1]:g} "
-             f"(not a steady state)")
+    label = (f"two-phase μ(I), mean of {times.size} snapshots aligned at H = 1/2, "
+             f"t = {times[0]:g}-{times[-1]:g} (not a steady state)")
     x, al = r["xi"], r["alpha_mean"]      # transient_profiles.csv is in units of h_inf
     res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
                                  al, case, label, r["h_std"]))

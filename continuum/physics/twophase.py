@@ -187,20 +187,50 @@ def contact_points(x: np.ndarray, phi: np.ndarray) -> np.ndarray:
     return xu[j] + (xu[j + 1] - xu[j]) * f0 / (f0 - f1)
 
 
-def time_average(t, xi, h, alpha, t_min: float) -> dict:
+def time_average(t, xi, h, alpha, t_min: float, align: bool = False) -> dict:
     """Mean and standard deviation over the snapshots at t ≥ t_min of the column profiles of
     transient_profiles.csv (rows t, ξ, h, α; every snapshot on the same ξ columns): the
     statistically steady front of an unstable layer (docs/theory.md §10). α is averaged where
-    it is defined (h > 0)."""
+    it is defined (h > 0).
+
+    ``align``: each snapshot is first shifted so that its H = 1/2 point (the crossing nearest
+    the tip) is at ξ = 0, and interpolated linearly onto the first snapshot's columns shifted
+    likewise (H = 1 upstream and 0 downstream of a snapshot's own columns). The mean is then the
+    mean shape, as the seed compares shapes, and a drift of the front relative to the frame
+    does not smear it; ``xi_half`` (the crossings) and ``drift`` (their least-squares slope in
+    time, the front's speed minus the frame's) are returned too."""
+    from continuum.physics.travelling import _crossing
     t, xi, h, alpha = (np.asarray(a, dtype=float) for a in (t, xi, h, alpha))
     times = np.unique(t[t >= t_min - 1e-9])
     if times.size == 0:
         raise ValueError(f"no snapshot at t >= {t_min}")
-    H = np.array([h[np.isclose(t, s)] for s in times])
-    A = np.array([alpha[np.isclose(t, s)] for s in times])
-    x = xi[np.isclose(t, times[0])]
-    defined = (H > 0).any(axis=0)
+    sel = [np.isclose(t, s) for s in times]
+    H = np.array([h[m] for m in sel])
+    A = np.array([alpha[m] for m in sel])
+    x = xi[sel[0]]
+    out = {}
+    if align:
+        o = np.argsort(x)
+        x_half = np.array([_crossing(x, Hk, 0.5) for Hk in H])
+        x = x - x_half[0]
+        Hs, As, Ws = [], [], []
+        for Hk, Ak, xh in zip(H, A, x_half):
+            xs = x[o] + x_half[0] - xh      # this snapshot's columns, its H = 1/2 at 0
+            wet = Hk[o] > 0
+            Hs.append(np.interp(x, xs, Hk[o], left=1.0, right=0.0))
+            Ws.append(np.interp(x, xs, wet.astype(float), left=1.0, right=0.0))
+            As.append(np.interp(x, xs, np.where(wet, Ak[o], 0.0), left=np.nan, right=0.0))
+        H, W = np.array(Hs), np.array(Ws)
+        # α where the interpolated column is wet on both sides (W = 1), NaN elsewhere
+        A = np.where(W > 1.0 - 1e-12, np.array(As), np.nan)
+        H = np.where(W > 0, H, 0.0)
+        out["xi_half"] = x_half
+        out["drift"] = float(np.polyfit(times, x_half, 1)[0]) if times.size > 1 else 0.0
+        defined = np.isfinite(A).any(axis=0)
+    else:
+        A = np.where(H > 0, A, np.nan)
+        defined = (H > 0).any(axis=0)
     a_mean = np.full(x.shape, np.nan)    # NaN in the columns dry at every snapshot
-    a_mean[defined] = np.nanmean(np.where(H > 0, A, np.nan)[:, defined], axis=0)
+    a_mean[defined] = np.nanmean(A[:, defined], axis=0)
     return {"times": times, "xi": x, "h_mean": H.mean(axis=0), "h_std": H.std(axis=0),
-            "alpha_mean": a_mean}
+            "alpha_mean": a_mean, **out}
