@@ -501,3 +501,32 @@ def test_data_rescaled_figure_of_time_means(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode != 0 and "Traceback" not in p.stderr
     assert p.stderr.strip().splitlines()[-1].startswith("front_data_rescaled: error: T_MIN = 70")
+
+
+def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
+    # `continuum simulate` on a case file with a [twophase] table: the two-phase driver, its
+    # options from the table, the physics from [front] and the flags (--theta overrides 27)
+    case = tmp_path / "tp.toml"
+    case.write_text('[front]\ntheta_deg = 27.0\nfroude = 2.0\n[twophase]\ndx = 0.5\nnz = 8\n'
+                    'length_up = 12.0\nlength_down = 10.0\nt_end = 0.3\nsnap = "0.3"\n'
+                    'checkpoint_every = 0\nvolume_correction = false\n')
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out", str(out),
+                        "--theta", "28"], env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    s = json.loads((out / "summary.json").read_text())
+    assert s["physics"]["theta_deg"] == 28.0 and s["physics"]["mu0"] == 0.41
+    assert s["settings"]["volume_correction"] is False and s["settings"]["nz"] == 8
+    assert s["steps"] == 15 and s["t"] == pytest.approx(0.3)
+    # the same physics, built directly: the same depth (h_inf from Fr at 28°)
+    ref = FrontCase(theta_deg=28.0, froude=2.0)
+    assert s["h_inf"] == pytest.approx(ref.h, rel=1e-12)
+    assert s["froude"] == pytest.approx(2.0, rel=1e-9)
+    for body, word in (('[front]\nfroude = 2.0\nnz = 3\n[twophase]\n', "[front] nz = 3"),
+                       ('[front]\nfroude = 2.0\n[twophase]\nbogus = 1\n', "[twophase] bogus = 1"),
+                       ('[front]\ntheta_deg = 40.0\n[twophase]\nt_end = 0.1\n', "theta = 40")):
+        case.write_text(body)
+        p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out",
+                            str(tmp_path / "bad")], env=ENV, capture_output=True, text=True, timeout=120)
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1 and word in lines[0], p.stderr

@@ -29,8 +29,6 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from continuum.front_case import FrontCase  # noqa: E402
-
 
 def load_run(arg: str) -> dict:
     """RUN_DIR:T_MIN → the run's summary and its time-mean profile (units of h∞)."""
@@ -70,8 +68,7 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     from continuum.physics.travelling import align_at_half
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from front_twophase import seed_comparisons
+    from continuum.fem.twophase_run import case_from_summary, seed_comparisons
 
     colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(runs)))
     f1, ax = plt.subplots(figsize=(9, 5))
@@ -79,7 +76,7 @@ def main(argv=None) -> int:
     summary, rows = {"runs": []}, []
     for r, col in zip(runs, colours):
         fr = r["summary"]["froude"]
-        case = FrontCase(froude=fr, eps_gamma=1e-3, delta_p=1e-3)
+        case = case_from_summary(r["summary"])
         x, H, sd, al = r["xi"], r["h_mean"], r["h_std"], r["alpha_mean"]
         xa = align_at_half(x, H)
         n = len(r["times"])

@@ -1,10 +1,16 @@
-"""Run a travelling-front case (moving-layer μ(I) front in the frame of the front).
+"""Run a travelling-front case in the frame of the front.
 
 CASE is a TOML file with a [front] table of `continuum.front_case.FrontCase` fields; the
-physics flags override it. Writes front_profile.csv, history.csv, summary.json, fields and
-figures under --out, and a checkpoint every 50 steps (`--resume DIR` continues from it)
-(`steady` says whether the steady-state criteria were met). Status: experimental, see
-docs/front.md.
+physics flags override it. Without a [twophase] table it is the moving-layer μ(I) front over a
+precursor film (`continuum.fem.front.run_front`): front_profile.csv, history.csv, summary.json,
+fields and figures under --out, a checkpoint every 50 steps (`--resume DIR` continues from it),
+`steady` says whether the steady-state criteria were met.
+
+With a [twophase] table it is the two-phase (level-set) front over a dry bed
+(`continuum.fem.twophase_run`): the table's keys are that driver's options (`slip_zone = 0.0625`
+is `--slip-zone 0.0625`; `volume_correction = false` is `--no-volume-correction`), [front] gives
+the physics (theta_deg, mu0, delta_mu, I0, phi, d, and froude or h_inf; its other fields do not
+apply and are refused). Status: experimental, see docs/front.md.
 """
 from __future__ import annotations
 
@@ -32,6 +38,9 @@ def run(args):
     from continuum.errors import ParameterError
     from continuum.front_case import load_case
 
+    table = _read(args.case)
+    if "twophase" in table:
+        return _run_twophase(args, table)
     case = load_case(args.case, theta_deg=args.theta, mu0=args.mu0, delta_mu=args.dmu, I0=args.I0,
                      phi=args.phi, d=args.d, h_inf=args.h_inf)
     from mpi4py import MPI
@@ -45,3 +54,56 @@ def run(args):
         print(f"steady = {s['steady']}, |u.n|/c = {s['kinematic_residual']:.2e}, dofs = {s['dofs']}, "
               f"wall = {s['wall_time_s']:.0f} s -> {args.out}")
     return 0 if s["steady"] else 1
+
+
+def _read(path: str) -> dict:
+    import tomllib
+
+    from continuum.errors import InputFileError
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as e:
+        raise InputFileError(f"{path}: not valid TOML ({e})") from None
+
+
+# [front] field -> the two-phase driver's flag
+_TWOPHASE_PHYSICS = {"theta_deg": "theta", "mu0": "mu0", "delta_mu": "dmu", "I0": "I0", "phi": "phi",
+                     "d": "d", "h_inf": "h_inf", "froude": "froude"}
+
+
+def _run_twophase(args, table: dict) -> int:
+    """The case file's [front] physics and [twophase] options as the driver's command line; the
+    flags given here override the file. Unknown keys are refused in one line before any
+    compilation (the driver's own checks then apply, e.g. FrontCase's ranges)."""
+    from continuum.errors import ParameterError
+    from continuum.fem.twophase_run import build_parser, cli
+
+    front, opts = table.get("front", {}), table["twophase"]
+    known = {a.dest: a for a in build_parser()._actions}
+    argv = []
+    for k, v in front.items():
+        if k not in _TWOPHASE_PHYSICS:
+            raise ParameterError(f"[front] {k}", v, ", ".join(sorted(_TWOPHASE_PHYSICS)),
+                                 "a two-phase case takes the physics only")
+        argv += [f"--{_TWOPHASE_PHYSICS[k].replace('_', '-')}", str(v)]
+    for k, v in opts.items():
+        if k in ("out", "resume", "reuse", "compare", "average") or k not in known or \
+                k in _TWOPHASE_PHYSICS.values():
+            valid = sorted(d for d in known if d not in ("help", "out", "resume", "reuse", "compare",
+                                                          "average", *_TWOPHASE_PHYSICS.values()))
+            raise ParameterError(f"[twophase] {k}", v, ", ".join(valid))
+        if isinstance(v, bool):
+            act = known[k]
+            if v != act.default:    # store_true / store_false flags
+                argv.append(act.option_strings[0])
+            continue
+        argv += [known[k].option_strings[0], str(v)]
+    for flag, val in (("theta", args.theta), ("mu0", args.mu0), ("dmu", args.dmu), ("I0", args.I0),
+                      ("phi", args.phi), ("d", args.d), ("h_inf", args.h_inf)):
+        if val is not None:
+            argv += [f"--{flag.replace('_', '-')}", str(val)]
+    argv += ["--resume", args.resume] if args.resume else ["--out", args.out]
+    return cli(argv)

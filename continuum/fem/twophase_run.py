@@ -1,0 +1,519 @@
+"""Two-phase (level-set) front in the seed's regime: Fr = 2 over a dry rough bed (the driver of
+validation/front_twophase.py and of `continuum simulate` for a case file with a [twophase]
+table).
+
+    python validation/front_twophase.py [--froude 2] [--t-end 100] [--nz 10] [--dx 0.25]
+        [--bed-refine 2] [--slip-zone 0.125] [--slip-friction MU_B] [--no-volume-correction]
+        [--length-up 40] [--length-down 25] [--eta-air 1e-3] [--rho-air 1e-2] [--contact-slip 0]
+        [--out results/front_twophase] [--reuse]
+    python validation/front_twophase.py --resume DIR [--t-end T]   (same settings: continues the
+        run in DIR from its checkpoint, written every --checkpoint-every 50 steps, at the end
+        and on SIGTERM/SIGINT, to the same result as an uninterrupted run)
+    python validation/front_twophase.py --compare DIR_A DIR_B
+    python validation/front_twophase.py --average DIR T_MIN
+
+Defaults: the slip zone at the contact line (the bed is free-slip within 0.125 h∞ = 5 d of the
+interface; `--slip-friction MU_B` makes the grains there slide with Coulomb friction),
+the bed rows below 0.3 h∞ halved, the global volume correction on (docs/front.md).
+
+Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; writes snapshots
+(snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv),
+h(ξ) and α(ξ) (front_profile.csv) and summary.json with the steady-state criteria of the
+moving-layer issue (interface speed |u·n|/c < 1e-3, column flux uniform to 1e-3 c h∞, volume
+conserved to 0.1%) and `steady` false unless all hold. An unsteady end state is labelled so.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import sys
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from continuum.errors import SolveError
+from continuum.fem.probes import Probe
+from continuum.fem.solver import SolverOptions, solve_with_halving
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+from continuum.front_case import FrontCase
+from continuum.physics.twophase import profile_differences
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="front_twophase", description=__doc__.splitlines()[0])
+    ap.add_argument("--froude", type=float, default=2.0,
+                    help="the Froude number of the uniform flow (sets h_inf unless --h-inf)")
+    # the physics (FrontCase's defaults: the seed's θ = 27°, fractional law 0.41/0.35/0.38,
+    # φ = 0.6, d = 0.2 mm)
+    ap.add_argument("--theta", type=float, help="slope (degrees)")
+    ap.add_argument("--mu0", type=float)
+    ap.add_argument("--dmu", type=float, help="delta_mu")
+    ap.add_argument("--I0", type=float)
+    ap.add_argument("--phi", type=float)
+    ap.add_argument("--d", type=float, help="grain diameter (m)")
+    ap.add_argument("--h-inf", type=float, help="upstream depth (m); sets the Froude number")
+    ap.add_argument("--t-end", type=float, default=100.0)
+    ap.add_argument("--nz", type=int, default=10)
+    ap.add_argument("--dx", type=float, default=0.25)
+    ap.add_argument("--dt-max", type=float, default=0.05)
+    ap.add_argument("--length-up", type=float, default=40.0)
+    ap.add_argument("--length-down", type=float, default=25.0)
+    ap.add_argument("--eta-air", type=float, default=1e-3)
+    ap.add_argument("--rho-air", type=float, default=1e-2)
+    ap.add_argument("--eps", type=float, default=1e-3)
+    ap.add_argument("--snap", type=str, default="1,5,10,20,40,60,90,120,150")
+    ap.add_argument("--dx-max", type=float, default=1.5)
+    ap.add_argument("--out", default="results/front_twophase")
+    ap.add_argument("--max-speed", type=float, default=5.0, help="stop when the interface moves faster (units c)")
+    ap.add_argument("--contact-slip", type=float, default=0.0,
+                    help="level-set-only slip below this many bed rows (the earlier contact line)")
+    ap.add_argument("--slip-zone", type=float, default=0.125,
+                    help="sliding bed within this distance of the interface (h_inf; 0: no slip)")
+    ap.add_argument("--slip-friction", type=float, default=0.0,
+                    help="Coulomb friction of the grains in the zone (0: free slip; "
+                         "0.76 = mu0 + dmu holds thin sheets)")
+    ap.add_argument("--air-escape", type=float, default=0.0,
+                    help="rate at which light fluid under grains (below 0.3 h_inf) leaves (0: off)")
+    ap.add_argument("--bed-refine", type=int, default=2)
+    ap.add_argument("--newton-rtol", type=float, default=1e-6,
+                    help="Newton's relative residual tolerance per step (docs/front.md, 'Cost')")
+    ap.add_argument("--lag", type=int, default=5,
+                    help="a new LU every LAG Newton iterations, GMRES on the last one in between "
+                         "(1 = exact Newton)")
+    ap.add_argument("--reinit-every", type=int, default=5)
+    ap.add_argument("--reinit-keep-contact", type=float, default=0.0,
+                    help="leave the level set un-re-initialised within this distance (h_inf) of "
+                         "the bed's contact points (0: off)")
+    ap.add_argument("--no-volume-correction", dest="volume_correction", action="store_false",
+                    help="do not shift the level set to the tracked grain volume at each "
+                         "re-initialisation")
+    ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
+    ap.add_argument("--checkpoint-every", type=int, default=50,
+                    help="write a checkpoint to --out every this many steps (0: only at the end)")
+    ap.add_argument("--resume", metavar="DIR",
+                    help="continue the run whose checkpoint is in DIR (same settings; --t-end may be larger)")
+    ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
+                    help="max |ΔH| (where H > 0.1) and Δξ_tip between two runs' transient profiles "
+                         "at their common snapshot times; writes DIR_A/convergence.json")
+    ap.add_argument("--average", nargs=2, metavar=("DIR", "T_MIN"),
+                    help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
+                         "(a statistically steady front); writes DIR/average.json and "
+                         "DIR/average_comparison.png")
+    return ap
+
+
+def main(argv=None) -> int:
+    a = build_parser().parse_args(argv)
+    if a.average:
+        res = average_front(a.average[0], float(a.average[1]))
+        with open(os.path.join(a.average[0], "average.json"), "w") as f:
+            json.dump(res, f, indent=1)
+        print(json.dumps(res, indent=1))
+        return 0
+    if a.compare:
+        res = compare_transients(*a.compare)
+        with open(os.path.join(a.compare[0], "convergence.json"), "w") as f:
+            json.dump(res, f, indent=1)
+        for r in res:
+            print(" ".join(f"{k} {v:.4g}" for k, v in r.items()))
+        return 0
+    if a.reuse:
+        summ = json.load(open(os.path.join(a.out, "summary.json")))
+        case = case_from_summary(summ)
+        summ["comparison"] = compare(a.out, case, summ["steady"])
+        json.dump(summ, open(os.path.join(a.out, "summary.json"), "w"), indent=1, default=float)
+        print(json.dumps(summ["comparison"], indent=1))
+        return 0
+    comm = MPI.COMM_WORLD
+    rank0 = comm.rank == 0
+    if a.resume:
+        a.out = a.resume
+        if not os.path.isfile(os.path.join(a.resume, "checkpoint.json")):
+            if rank0:
+                print(f"front_twophase: error: resume = {a.resume}: valid range is a directory with "
+                      f"checkpoint.json (none there)", file=sys.stderr)
+            return 2
+        saved = json.load(open(os.path.join(a.resume, "checkpoint.json")))["settings"]
+        mine = run_settings(a)
+        saved = {**OLD_DEFAULTS, **saved}
+        diff = {k: (saved.get(k), v) for k, v in mine.items() if saved.get(k) != v}
+        if diff:
+            k, (was, now) = next(iter(diff.items()))
+            if rank0:
+                print(f"front_twophase: error: {k} = {now}: valid range is {was} (the checkpoint's; "
+                      f"a resumed run keeps its settings)", file=sys.stderr)
+            return 2
+    os.makedirs(a.out, exist_ok=True)
+    case = make_case(a)
+    s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
+                         dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
+                         slip_zone=a.slip_zone, slip_friction=a.slip_friction,
+                         air_escape=a.air_escape,
+                         volume_correction=a.volume_correction,
+                         reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
+                         eta_air=a.eta_air, rho_ratio=a.rho_air)
+    tp = TwoPhaseFront(case, s, comm=comm,
+                       options=SolverOptions(max_it=40, rtol=a.newton_rtol, lag=a.lag))
+    tp.initial_state()
+    # the seed's α = 5/4 front at the inflow: below 0.99 the inflow's H = 1 shapes the front's
+    # tail (the issue asks that a domain 1.5 times longer change H by < 1%)
+    th = case.theory(1.25)
+    h_inflow = float(th.H_of_X(-a.length_up * th.slope_excess + float(th.X(0.5))))
+    if h_inflow < 0.99 and rank0:
+        print(f"warning: length_up = {a.length_up:g} h_inf is shorter than the relaxation length: "
+              f"the alpha = 5/4 front has H = {h_inflow:.3f} there, the inflow imposes 1",
+              file=sys.stderr, flush=True)
+    dofs = tp.W.dofmap.index_map.size_global * tp.W.dofmap.index_map_bs
+    xg = np.linspace(-20.0, a.length_down, 8 * int(a.length_down + 20) + 1)
+    zg = np.linspace(0.0, s.height, 61)
+    P = Probe(tp.msh, np.array([[x, z] for z in zg for x in xg]))
+    snaps, hist, profiles = [], [], []
+    times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
+    dt_nom, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
+    failure, halvings, burst_snapped = None, 0, False
+    if a.resume:
+        meta = tp.load_checkpoint(a.resume)
+        L = meta["loop"]
+        n, dt_nom, dt_prev, halvings = L["n"], L["dt_nom"], L["dt_prev"], L["halvings"]
+        burst_snapped, hist = L["burst_snapped"], L["hist"]
+        profiles = [tuple(r) for r in L["profiles"]]
+        t0 -= L["wall"]
+        times = [t for t in times if t > tp.t + 1e-9]
+        if os.path.isfile(os.path.join(a.resume, "snapshots.npz")):
+            z = np.load(os.path.join(a.resume, "snapshots.npz"))
+            snaps = [(float(t), uu, ph) for t, uu, ph in zip(z["t"], z["u"], z["phi"])]
+        if rank0:
+            print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
+
+    def checkpoint():
+        loop = {"n": n, "dt_nom": dt_nom, "dt_prev": dt_prev, "halvings": halvings,
+                "burst_snapped": burst_snapped, "hist": hist, "profiles": profiles,
+                "wall": time.perf_counter() - t0}
+        if rank0 and snaps:
+            np.savez(os.path.join(a.out, "snapshots.tmp.npz"), t=np.array([q[0] for q in snaps]),
+                     u=np.array([q[1] for q in snaps]), phi=np.array([q[2] for q in snaps]))
+            os.replace(os.path.join(a.out, "snapshots.tmp.npz"), os.path.join(a.out, "snapshots.npz"))
+        tp.save_checkpoint(a.out, {"settings": run_settings(a), "loop": loop})
+    stop = []   # SIGTERM / SIGINT: finish the step, write everything, exit non-zero
+
+    def _stop(signum, _frame):
+        stop.append(signal.Signals(signum).name)
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, _stop)
+    while tp.t < a.t_end - 1e-12:
+        n += 1
+        dt_nom = min(dt_nom * 1.2, a.dt_max) if n > 1 else dt_nom
+        dt = dt_nom
+        if times and times[0] - tp.t > 1e-9:   # land on the snapshot times (comparisons)
+            dt = min(dt, times[0] - tp.t)
+        scheme = "bdf2" if n > 1 else "be"
+        try:
+            rep, dt, retries = solve_with_halving(lambda d: tp.step(d, dt_prev, scheme), dt, 6)
+        except SolveError as e:
+            failure = f"t = {tp.t:.3f}, step {n}, dt {dt:.2e} after 6 halvings: {e}"
+            break
+        halvings += retries
+        if retries:
+            dt_nom = dt
+        rate = tp.accept(dt, n)
+        dt_prev = dt
+        if rate > a.max_speed:
+            failure = (f"t = {tp.t:.3f}, step {n}: the interface moves at {rate:.3g} c "
+                       f"(> {a.max_speed:g} c): the flow bursts")
+        if n % 10 == 0:
+            col = tp.columns()
+            cps = tp.contact_points()
+            wet = col["h"] > 0.01
+            row = {"t": tp.t, "step": n, "dt": dt, "halvings": halvings, "newton": rep["iterations"],
+                   "interface_speed": rate,
+                   "volume_defect": tp.volume_defect, "shift": tp.shift,
+                   "q_max": float(np.abs(col["q"][wet]).max()),
+                   "xi_tip": float(col["xi"][wet].max()),
+                   "xi_contact": float(cps[-1]) if len(cps) else float("nan"),
+                   "n_contacts": len(cps), "n_trapped": tp.n_trapped,
+                   "alpha_min": float(np.nanmin(np.where(col["h"] > 0.05, col["alpha"], np.nan))),
+                   "wall": time.perf_counter() - t0}
+            hist.append(row)
+            if rank0:
+                print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
+        burst = rate > 1.0 and not burst_snapped       # the interface faster than c: snap it
+        if burst:
+            burst_snapped = True
+            X = tp.V0.tabulate_dof_coordinates()
+            acc = np.abs(tp.U.sub(0).collapse().x.array - tp.U_nm1.sub(0).collapse().x.array).reshape(-1, 2)
+            k = int(np.argmax(acc.max(axis=1)))
+            if rank0:
+                print(f"burst at t = {tp.t:.3f}: interface speed {rate:.3g} c; largest velocity change "
+                      f"{acc[k].max():.3g} at ξ = {X[k, 0]:.3f}, z = {X[k, 1]:.3f} (rank 0's part)", flush=True)
+        if stop and failure is None:
+            failure = f"interrupted ({stop[0]}) at t = {tp.t:.3f}, step {n}"
+        if burst or failure or (times and tp.t >= times[0] - 1e-9):
+            if not (burst or failure):
+                times.pop(0)
+            uu = P(tp.U.sub(0).collapse())
+            ph = P(tp.phi)
+            snaps.append((tp.t, uu.reshape(len(zg), len(xg), 2), ph.reshape(len(zg), len(xg))))
+            cs = tp.columns()    # for convergence checks of the transient at fixed t
+            profiles.extend((tp.t, x, h, al) for x, h, al in zip(cs["xi"], cs["h"], cs["alpha"]))
+        if failure:
+            break
+        if a.checkpoint_every and n % a.checkpoint_every == 0:
+            checkpoint()
+    if failure is None or failure.startswith("interrupted"):
+        checkpoint()      # a finished or interrupted run can be continued (--resume)
+    col = tp.columns()
+    wet = col["h"] > 0.01
+    last = hist[-1] if hist else {}
+    crit = {"interface_speed": last.get("interface_speed", np.inf) < 1e-3,
+            "column_flux": last.get("q_max", np.inf) < 1e-3 * tp.c,
+            "volume": abs(last.get("volume_defect", np.inf)) < 1e-3}
+    summary = {
+        "case": "front_twophase", "froude": case.froude_number, "c": tp.c * case.scales["velocity"],
+        "physics": {k: getattr(case, k) for k in PHYSICS.values()} | {"h_inf": case.h},
+        "c_nondim": tp.c, "h_inf": case.h, "dofs": int(dofs), "t": tp.t, "steps": n,
+        "failure": failure, "steady": bool(failure is None and all(crit.values())),
+        "criteria": crit, "last": last, "settings": s.__dict__, "slip_friction": tp.slip_friction,
+        "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
+        "wall_time_s": time.perf_counter() - t0,
+        "theory_H_at_inflow": h_inflow,
+    }
+    if rank0:
+        with open(os.path.join(a.out, "summary.json"), "w") as f:
+            json.dump(summary, f, indent=1, default=float)
+        with open(os.path.join(a.out, "history.csv"), "w") as f:
+            if hist:
+                f.write(",".join(hist[0]) + "\n")
+                for r in hist:
+                    f.write(",".join(f"{v:.8g}" for v in r.values()) + "\n")
+        L = case.h
+        with open(os.path.join(a.out, "transient_profiles.csv"), "w") as f:
+            f.write("t,xi,h,alpha\n")     # nondimensional (h_inf, sqrt(g h_inf))
+            for r in profiles:
+                f.write(",".join(f"{v:.8g}" for v in r) + "\n")
+        with open(os.path.join(a.out, "front_profile.csv"), "w") as f:
+            f.write("xi,h,alpha,q\n")
+            for x, h, al, q in zip(col["xi"], col["h"], col["alpha"], col["q"]):
+                f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
+        _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, summary["steady"])
+        summary["comparison"] = compare(a.out, case, summary["steady"])
+        with open(os.path.join(a.out, "summary.json"), "w") as f:
+            json.dump(summary, f, indent=1, default=float)
+        print(json.dumps({k: summary[k] for k in ("steady", "failure", "t", "steps", "dofs", "wall_time_s")}))
+    return 0 if failure is None else 1
+
+
+# command-line flag -> FrontCase field
+PHYSICS = {"theta": "theta_deg", "mu0": "mu0", "dmu": "delta_mu", "I0": "I0", "phi": "phi", "d": "d",
+           "h_inf": "h_inf"}
+RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
+               "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
+               "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
+               "newton_rtol", "lag", *PHYSICS)
+# the values of settings added later, in checkpoints written before them
+OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, **{k: None for k in PHYSICS}}
+
+
+def make_case(a) -> FrontCase:
+    """The run's physics: FrontCase's defaults, overridden by the flags given (None: default)."""
+    kw = {f: getattr(a, k) for k, f in PHYSICS.items() if getattr(a, k) is not None}
+    if "h_inf" not in kw:
+        kw["froude"] = a.froude
+    return FrontCase(eps_gamma=a.eps, delta_p=1e-3, **kw)
+
+
+def case_from_summary(summ: dict) -> FrontCase:
+    """The FrontCase of a finished run (its physics and depth; the Froude number alone in runs
+    written before the physics flags existed, which all had the default physics)."""
+    if "physics" in summ:
+        return FrontCase(eps_gamma=1e-3, delta_p=1e-3, **summ["physics"])
+    return FrontCase(froude=summ["froude"], eps_gamma=1e-3, delta_p=1e-3)
+
+
+def run_settings(a) -> dict:
+    """The arguments a resumed run must share with the checkpoint's run."""
+    return {k: getattr(a, k) for k in RESUME_KEYS}
+
+
+def seed_comparisons(x, H, al, case: FrontCase) -> dict:
+    """The simulated H(ξ/h∞) against the seed's fronts with α = 1 and 5/4 and against the
+    front with the simulation's own α(H) (case 4, `travelling.VariableAlphaFront`), each
+    tabulated and compared by `travelling.compare_with_profile`: RMS over 0.1 < H < 0.95 aligned
+    at H = 1/2 and with the seed's inflection-tangent convention, and the 0.2-0.8 lengths."""
+    from continuum.physics.travelling import (VariableAlphaFront, alpha_of_h_from_columns,
+                                              compare_with_profile)
+    res = {}
+    Hg = np.linspace(0.01, 0.99, 600)
+    for alpha in (1.0, 1.25):
+        th = case.theory(alpha)
+        X, Ht = th.profile(0.01 if th.has_tail else 0.0, 0.99, 2000)
+        o = np.argsort(X)                  # compare_with_profile takes ξ increasing
+        try:
+            res[f"alpha_{alpha:g}"] = compare_with_profile(x, H, X[o] / th.slope_excess, Ht[o])
+        except Exception as e:  # noqa: BLE001  (a transient profile may not cross H = 0.2)
+            res[f"alpha_{alpha:g}"] = {"error": str(e)}
+    try:
+        a_of_h, da_of_h = alpha_of_h_from_columns(H, al, 0.05)
+        vf = VariableAlphaFront(case.rheo, case.theta, case.froude_number, a_of_h, da_of_h)
+        xv = vf.xi_over_h_grid(Hg)
+        o = np.argsort(xv)
+        res["alpha_measured"] = compare_with_profile(x, H, xv[o], Hg[o])
+    except Exception as e:  # noqa: BLE001
+        res["alpha_measured"] = {"error": str(e)}
+    return res
+
+
+def average_front(out, t_min: float) -> dict:
+    """`physics.twophase.time_average` of out/transient_profiles.csv from t_min, compared with
+    the seed's fronts at the run's Fr (`travelling.compare_with_theory`, RMS over 0.1 < H <
+    0.95, lengths 0.2-0.8), with the largest standard deviation of H where H > 0.1."""
+    from continuum.physics.twophase import time_average
+    path = os.path.join(out, "transient_profiles.csv")
+    if not os.path.isfile(path):
+        raise SystemExit(f"error: --average: no transient_profiles.csv in {out}")
+    d = np.genfromtxt(path, delimiter=",", names=True)
+    summ = json.load(open(os.path.join(out, "summary.json")))
+    case = case_from_summary(summ)
+    r = time_average(d["t"], d["xi"], d["h"], d["alpha"], t_min, align=True)
+    H = r["h_mean"]
+    res = {"times": r["times"].tolist(), "max_std_H": float(r["h_std"][H > 0.1].max()),
+           "aligned_at_half": True, "xi_half": r["xi_half"].tolist(), "drift": r["drift"],
+           "alpha_mean_at": {f"{hq:g}": float(r["alpha_mean"][np.argmin(np.abs(H - hq))])
+                             for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)}}
+    times = r["times"]
+    label = (f"two-phase μ(I), mean of {times.size} snapshots aligned at H = 1/2, "
+             f"t = {times[0]:g}-{times[-1]:g} (not a steady state)")
+    x, al = r["xi"], r["alpha_mean"]      # transient_profiles.csv is in units of h_inf
+    res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
+                                 al, case, label, r["h_std"]))
+    return res
+
+
+def compare_transients(dir_a, dir_b) -> list:
+    """Two runs on the same ξ columns (same mesh along ξ), at each common snapshot time:
+    `physics.twophase.profile_differences` (max |ΔH| where H > 0.1, |Δα| where H > 0.2, tips)."""
+    out = []
+    for d in (dir_a, dir_b):
+        if not os.path.isfile(os.path.join(d, "transient_profiles.csv")):
+            raise SystemExit(f"error: --compare: no transient_profiles.csv in {d} (a finished run's --out)")
+    da, db = (np.genfromtxt(os.path.join(d, "transient_profiles.csv"), delimiter=",", names=True)
+              for d in (dir_a, dir_b))
+    for t in np.unique(np.round(da["t"], 6)):
+        ia = np.isclose(da["t"], t, atol=1e-6)
+        tb = db["t"][np.argmin(np.abs(db["t"] - t))]
+        if abs(tb - t) > 0.06:     # older runs snapped at the first step past the time
+            continue
+        ib = db["t"] == tb
+        xa, ha, aa = da["xi"][ia], da["h"][ia], da["alpha"][ia]
+        xb, hb, ab = db["xi"][ib], db["h"][ib], db["alpha"][ib]
+        if len(xa) != len(xb) or np.max(np.abs(xa - xb)) > 1e-9:
+            raise SystemExit(f"error: --compare needs the same ξ columns ({dir_a}, {dir_b})")
+        out.append({"t_a": float(t), "t_b": float(tb), **profile_differences(xa, ha, aa, hb, ab)})
+    return out
+
+
+def compare(out, case: FrontCase, steady: bool) -> dict:
+    """H(ξ/h∞) and α(ξ) of front_profile.csv against the seed's fronts (α = 1, 5/4) at the
+    simulated Fr, aligned at H = 1/2: RMS over 0.1 < H < 0.95 and the 0.2-0.8 front lengths
+    (`travelling.compare_with_theory`); writes front_comparison.png."""
+    data = np.genfromtxt(os.path.join(out, "front_profile.csv"), delimiter=",", names=True)
+    x, H, al = data["xi"] / case.h, data["h"] / case.h, data["alpha"]
+    label = "two-phase μ(I)" + ("" if steady else " (transient)")
+    return comparison_figure(os.path.join(out, "front_comparison.png"), x, H, al, case, label)
+
+
+def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None) -> dict:
+    """The figure of `compare` (and of `--average`, with the band H ± its standard deviation
+    over the snapshots) and the comparisons it shows."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from continuum.physics.travelling import align_at_half, compare_with_theory
+
+    res, fig = {}, plt.figure(figsize=(9, 6))
+    ax1, ax2 = fig.add_subplot(211), fig.add_subplot(212)
+    xa = align_at_half(x, H)
+    if H_std is not None:
+        ax1.fill_between(xa, H - H_std, H + H_std, color="0.8", label="± standard deviation")
+    ax1.plot(xa, H, "k-", lw=2, label=label)
+    for alpha, style in ((1.0, "b--"), (1.25, "r:")):
+        th = case.theory(alpha)
+        try:
+            res[f"alpha_{alpha:g}"] = compare_with_theory(x, H, th)
+        except Exception as e:  # noqa: BLE001  (a transient profile may not cross H = 0.2)
+            res[f"alpha_{alpha:g}"] = {"error": str(e)}
+        X, Ht = th.profile(0.01 if th.has_tail else 0.0, 0.99, 800)
+        ax1.plot(X / th.slope_excess - float(th.X(0.5)) / th.slope_excess, Ht, style,
+                 label=f"depth-averaged, α = {alpha:g}")
+    res["tabulated"] = seed_comparisons(x, H, al, case)
+    ax1.set_xlim(-40, 25)
+    ax1.set_ylabel("H = h / h∞")
+    ax1.legend(fontsize=8)
+    ax1.set_title(f"Fr = {case.froude_number:.2f}, θ = {case.theta_deg:g}°, dry rough bed")
+    ok = H > 0.05
+    ax2.plot(xa[ok], al[ok], "k-")
+    ax2.axhline(1.25, color="r", ls=":", label="Bagnold 5/4")
+    ax2.set_xlim(-40, 25)
+    ax2.set_xlabel("ξ / h∞ (H = 1/2 at 0)")
+    ax2.set_ylabel("α = h∫u²/(∫u)²")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return res
+
+
+def _figure(path, xg, zg, snaps, c, steady):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    if not snaps:
+        return
+    if len(snaps) > 6:      # many snapshots (for time averages): six of them, the last included
+        snaps = [snaps[i] for i in np.unique(np.linspace(0, len(snaps) - 1, 6).round().astype(int))]
+    fig, axs = plt.subplots(len(snaps), 1, figsize=(12, 2.4 * len(snaps)), squeeze=False)
+    for ax, (t, u, ph) in zip(axs[:, 0], snaps):
+        m = ax.pcolormesh(xg, zg, u[..., 0] + c, cmap="RdBu_r", vmin=-2 * c, vmax=2 * c, shading="auto")
+        ax.contour(xg, zg, ph, [0.0], colors="k")
+        ax.streamplot(xg, zg, u[..., 0], u[..., 1], density=1.0, color="0.3", linewidth=0.5)
+        ax.set_title(f"t = {t:.1f} h∞/√(g h∞)" + ("" if steady else " (transient, not a steady state)"))
+        ax.set_aspect(2.0)
+        ax.set_ylabel("z / h∞")
+        plt.colorbar(m, ax=ax, label="lab-frame u / √(g h∞)")
+    axs[-1, 0].set_xlabel("ξ / h∞")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    # the head of the last snapshot, true aspect ratio (tip.png beside snapshots.png)
+    t, u, ph = snaps[-1]
+    wet = (ph > 0).any(axis=0)
+    x_tip = xg[wet].max() if wet.any() else xg[-1]
+    fig, ax = plt.subplots(figsize=(10, 3.2))
+    win = (xg > x_tip - 5.0) & (xg < x_tip + 1.5)
+    zw = zg < 0.6
+    X, Zg = xg[win], zg[zw]
+    m = ax.pcolormesh(X, Zg, u[np.ix_(zw, win)][..., 0] + c, cmap="RdBu_r", vmin=-2 * c, vmax=2 * c,
+                      shading="auto")
+    ax.contour(X, Zg, ph[np.ix_(zw, win)], [0.0], colors="k")
+    ax.streamplot(X, Zg, u[np.ix_(zw, win)][..., 0], u[np.ix_(zw, win)][..., 1], density=1.2,
+                  color="0.3", linewidth=0.5)
+    ax.set_aspect(1.0)
+    ax.set_xlabel("ξ / h∞")
+    ax.set_ylabel("z / h∞")
+    ax.set_title(f"head at t = {t:.1f}" + ("" if steady else " (transient, not a steady state)")
+                 + "; streamlines in the front's frame")
+    plt.colorbar(m, ax=ax, label="lab-frame u / √(g h∞)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(os.path.dirname(path), "tip.png"), dpi=100)
+
+
+def cli(argv=None) -> int:
+    """`main` with bad input reported in one line and exit code 2 (no traceback)."""
+    from continuum.errors import ParameterError
+    try:
+        return main(argv)
+    except ParameterError as e:
+        print(f"front_twophase: error: {e}", file=sys.stderr)
+        return 2
