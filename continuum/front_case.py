@@ -224,6 +224,23 @@ class FrontCase(SlopeAndLaw):
         return replace(self, **kw)
 
 
+# the command-line flags that override a case's physics -> FrontCase fields
+PHYSICS_FLAGS = {"theta": "theta_deg", "mu0": "mu0", "dmu": "delta_mu", "I0": "I0", "phi": "phi",
+                 "d": "d", "h_inf": "h_inf"}
+
+
+def add_physics_arguments(p, h_inf_help: str = "upstream depth (m)"):
+    """The physics flags (``--theta`` degrees, ``--mu0``, ``--dmu``, ``--I0``, ``--phi``, ``--d``
+    and ``--h-inf`` metres), default None: the case's value."""
+    p.add_argument("--theta", type=float, help="slope (degrees)")
+    p.add_argument("--mu0", type=float)
+    p.add_argument("--dmu", type=float, help="delta_mu")
+    p.add_argument("--I0", type=float)
+    p.add_argument("--phi", type=float)
+    p.add_argument("--d", type=float, help="grain diameter (m)")
+    p.add_argument("--h-inf", type=float, help=h_inf_help)
+
+
 def load_case(path: str, **overrides) -> FrontCase:
     """Read a TOML case file (table [front] or top level)."""
     import tomllib

@@ -21,13 +21,8 @@ HELP = "run a travelling-front case file (experimental)"
 def add_arguments(p):
     p.add_argument("case", metavar="CASE.toml", help="case file with a [front] table")
     p.add_argument("--out", required=True, help="result directory")
-    p.add_argument("--theta", type=float, help="slope (degrees)")
-    p.add_argument("--mu0", type=float)
-    p.add_argument("--dmu", type=float, help="delta_mu")
-    p.add_argument("--I0", type=float)
-    p.add_argument("--phi", type=float)
-    p.add_argument("--d", type=float, help="grain diameter (m)")
-    p.add_argument("--h-inf", type=float, help="upstream depth (m)")
+    from continuum.front_case import add_physics_arguments
+    add_physics_arguments(p)
     p.add_argument("--resume", metavar="DIR", help="continue the interrupted run whose checkpoint is in DIR "
                    "(same case file, flags and number of ranks)")
 
@@ -80,6 +75,7 @@ def _run_twophase(args, table: dict) -> int:
     compilation (the driver's own checks then apply, e.g. FrontCase's ranges)."""
     from continuum.errors import ParameterError
     from continuum.fem.twophase_run import build_parser, cli
+    from continuum.front_case import PHYSICS_FLAGS
 
     front, opts = table.get("front", {}), table["twophase"]
     known = {a.dest: a for a in build_parser()._actions}
@@ -101,8 +97,8 @@ def _run_twophase(args, table: dict) -> int:
                 argv.append(act.option_strings[0])
             continue
         argv += [known[k].option_strings[0], str(v)]
-    for flag, val in (("theta", args.theta), ("mu0", args.mu0), ("dmu", args.dmu), ("I0", args.I0),
-                      ("phi", args.phi), ("d", args.d), ("h_inf", args.h_inf)):
+    for flag in PHYSICS_FLAGS:
+        val = getattr(args, flag)
         if val is not None:
             argv += [f"--{flag.replace('_', '-')}", str(val)]
     argv += ["--resume", args.resume] if args.resume else ["--out", args.out]

@@ -38,7 +38,7 @@ from continuum.errors import SolveError
 from continuum.fem.probes import Probe
 from continuum.fem.solver import SolverOptions, solve_with_halving
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
-from continuum.front_case import FrontCase
+from continuum.front_case import PHYSICS_FLAGS, FrontCase, add_physics_arguments
 from continuum.physics.twophase import profile_differences
 
 
@@ -48,13 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the Froude number of the uniform flow (sets h_inf unless --h-inf)")
     # the physics (FrontCase's defaults: the seed's θ = 27°, fractional law 0.41/0.35/0.38,
     # φ = 0.6, d = 0.2 mm)
-    ap.add_argument("--theta", type=float, help="slope (degrees)")
-    ap.add_argument("--mu0", type=float)
-    ap.add_argument("--dmu", type=float, help="delta_mu")
-    ap.add_argument("--I0", type=float)
-    ap.add_argument("--phi", type=float)
-    ap.add_argument("--d", type=float, help="grain diameter (m)")
-    ap.add_argument("--h-inf", type=float, help="upstream depth (m); sets the Froude number")
+    add_physics_arguments(ap, "upstream depth (m); sets the Froude number")
     ap.add_argument("--t-end", type=float, default=100.0)
     ap.add_argument("--nz", type=int, default=10)
     ap.add_argument("--dx", type=float, default=0.25)
@@ -305,9 +299,7 @@ def main(argv=None) -> int:
     return 0 if failure is None else 1
 
 
-# command-line flag -> FrontCase field
-PHYSICS = {"theta": "theta_deg", "mu0": "mu0", "dmu": "delta_mu", "I0": "I0", "phi": "phi", "d": "d",
-           "h_inf": "h_inf"}
+PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
                "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
