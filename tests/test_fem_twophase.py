@@ -528,5 +528,7 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
         case.write_text(body)
         p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out",
                             str(tmp_path / "bad")], env=ENV, capture_output=True, text=True, timeout=120)
-        lines = p.stderr.strip().splitlines()
-        assert p.returncode == 2 and len(lines) == 1 and word in lines[0], p.stderr
+        # (lines from the MPI runtime's hardware probe, e.g. hwloc in a chroot, are not ours)
+        lines = [ln for ln in p.stderr.strip().splitlines() if "error" in ln]
+        assert p.returncode == 2 and "Traceback" not in p.stderr
+        assert len(lines) == 1 and word in lines[0], p.stderr
