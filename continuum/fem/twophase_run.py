@@ -443,7 +443,7 @@ def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None) -
     res["tabulated"] = seed_comparisons(x, H, al, case)
     ax1.set_xlim(-40, 25)
     ax1.set_ylabel("H = h / h∞")
-    ax1.legend(fontsize=8)
+    ax1.legend(fontsize=8, loc="lower left")
     ax1.set_title(f"Fr = {case.froude_number:.2f}, θ = {case.theta_deg:g}°, dry rough bed")
     ok = H > 0.05
     ax2.plot(xa[ok], al[ok], "k-")
