@@ -241,19 +241,24 @@ def add_physics_arguments(p, h_inf_help: str = "upstream depth (m)"):
     p.add_argument("--h-inf", type=float, help=h_inf_help)
 
 
-def load_case(path: str, **overrides) -> FrontCase:
-    """Read a TOML case file (table [front] or top level)."""
+def read_case_file(path: str) -> dict:
+    """The tables of a TOML case file; a missing or malformed file is an `InputFileError`."""
     import tomllib
 
     from continuum.errors import InputFileError
 
     try:
         with open(path, "rb") as f:
-            data = tomllib.load(f)
+            return tomllib.load(f)
     except FileNotFoundError:
         raise InputFileError(f"{path}: no such file") from None
     except tomllib.TOMLDecodeError as e:
         raise InputFileError(f"{path}: not valid TOML ({e})") from None
+
+
+def load_case(path: str, **overrides) -> FrontCase:
+    """Read a TOML case file (table [front] or top level)."""
+    data = read_case_file(path)
     data = data.get("front", data)
     with warnings.catch_warnings():
         return FrontCase.from_mapping(data, **overrides)

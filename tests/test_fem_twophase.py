@@ -524,7 +524,10 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
     assert s["froude"] == pytest.approx(2.0, rel=1e-9)
     for body, word in (('[front]\nfroude = 2.0\nnz = 3\n[twophase]\n', "[front] nz = 3"),
                        ('[front]\nfroude = 2.0\n[twophase]\nbogus = 1\n', "[twophase] bogus = 1"),
-                       ('[front]\ntheta_deg = 40.0\n[twophase]\nt_end = 0.1\n', "theta = 40")):
+                       ('[front]\ntheta_deg = 40.0\n[twophase]\nt_end = 0.1\n', "theta = 40"),
+                       ('[front]\nfroude = 2.0\n[twophase]\nnz = true\n', "[twophase] nz = True"),
+                       ('[front]\nfroude = 2.0\n[twophase]\nvolume_correction = 3\n',
+                        "volume_correction = 3: valid range is true or false")):
         case.write_text(body)
         p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out",
                             str(tmp_path / "bad")], env=ENV, capture_output=True, text=True, timeout=120)

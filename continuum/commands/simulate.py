@@ -33,7 +33,8 @@ def run(args):
     from continuum.errors import ParameterError
     from continuum.front_case import load_case
 
-    table = _read(args.case)
+    from continuum.front_case import read_case_file
+    table = read_case_file(args.case)
     if "twophase" in table:
         return _run_twophase(args, table)
     case = load_case(args.case, theta_deg=args.theta, mu0=args.mu0, delta_mu=args.dmu, I0=args.I0,
@@ -49,19 +50,6 @@ def run(args):
         print(f"steady = {s['steady']}, |u.n|/c = {s['kinematic_residual']:.2e}, dofs = {s['dofs']}, "
               f"wall = {s['wall_time_s']:.0f} s -> {args.out}")
     return 0 if s["steady"] else 1
-
-
-def _read(path: str) -> dict:
-    import tomllib
-
-    from continuum.errors import InputFileError
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except FileNotFoundError:
-        raise InputFileError(f"{path}: no such file") from None
-    except tomllib.TOMLDecodeError as e:
-        raise InputFileError(f"{path}: not valid TOML ({e})") from None
 
 
 # [front] field -> the two-phase driver's flag
@@ -91,8 +79,11 @@ def _run_twophase(args, table: dict) -> int:
             valid = sorted(d for d in known if d not in ("help", "out", "resume", "reuse", "compare",
                                                           "average", *_TWOPHASE_PHYSICS.values()))
             raise ParameterError(f"[twophase] {k}", v, ", ".join(valid))
+        act = known[k]
+        if (act.nargs == 0) != isinstance(v, bool):    # a flag takes true/false, a value not
+            raise ParameterError(f"[twophase] {k}", v, "true or false" if act.nargs == 0
+                                 else f"a value of type {act.type.__name__ if act.type else 'str'}")
         if isinstance(v, bool):
-            act = known[k]
             if v != act.default:    # store_true / store_false flags
                 argv.append(act.option_strings[0])
             continue
