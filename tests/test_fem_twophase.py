@@ -317,6 +317,8 @@ def test_validation_average_of_a_run(tmp_path):
     assert r["times"] == [40.0, 60.0]
     assert (tmp_path / "average_comparison.png").stat().st_size > 10_000
     assert r["aligned_at_half"] and abs(r["drift"]) < 1e-12
+    # a wave of 12 columns is not the grid-scale mode: no warning
+    assert r["grid_mode_max"] < 1e-3 and "warning" not in p.stderr
     assert r["max_std_H"] == pytest.approx(np.abs(wave[H > 0.1]).max(), rel=1e-9)
     assert r["alpha_1.25"]["rms"] < 1e-3
     assert r["alpha_1.25"]["front_length_sim"] == pytest.approx(

@@ -160,3 +160,14 @@ def test_time_average_aligned_at_half_removes_a_drift():
     ok = inner & np.isfinite(r["alpha_mean"])
     assert ok.sum() > 100
     assert np.max(np.abs(r["alpha_mean"] - (1.2 + 0.1 * np.tanh(r["xi"])))[ok]) < 2e-3
+
+
+def test_grid_mode_amplitude_of_a_sawtooth():
+    from continuum.physics.twophase import grid_mode_amplitude
+    x = np.linspace(-90.0, 0.0, 61)                 # cells of 1.5
+    smooth = 1.0 - 0.05 * np.exp(x / 20.0)
+    # the smooth part alone: its curvature times dx²/4 (0.05/400 * 2.25/4 at x = 0 at most)
+    assert grid_mode_amplitude(x, smooth, -20.0) < 0.05 / 400 * 2.25 / 4 * 1.01
+    saw = smooth + 0.03 * (-1.0) ** np.arange(x.size)
+    assert grid_mode_amplitude(x[::-1], saw[::-1], -20.0) == pytest.approx(0.03, abs=1e-4)
+    assert grid_mode_amplitude(x, saw, -89.0) == 0.0      # fewer than 3 columns

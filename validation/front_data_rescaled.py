@@ -52,7 +52,9 @@ def load_run(arg: str) -> dict:
         raise SystemExit(f"front_data_rescaled: error: T_MIN = {t_min:g} for {d}: valid range is "
                          f"<= {t_last:g} (its last snapshot)")
     r = time_average(p["t"], p["xi"], p["h"], p["alpha"], t_min, align=True)
-    return {"dir": d, "summary": summ, "t_min": t_min, **r}
+    from continuum.fem.twophase_run import body_grid_mode
+    grid = body_grid_mode(p, r["times"], r["xi_half"])
+    return {"dir": d, "summary": summ, "t_min": t_min, "grid_mode_max": max(grid.values()), **r}
 
 
 def main(argv=None) -> int:
@@ -98,6 +100,7 @@ def main(argv=None) -> int:
         summary["runs"].append({
             "dir": r["dir"], "froude": fr, "t_window": [float(r["times"][0]), float(r["times"][-1])],
             "snapshots": n, "run_steady": r["summary"].get("steady"), "drift": r["drift"],
+            "grid_mode_max": r["grid_mode_max"],
             "max_std_H": float(sd[H > 0.1].max()),
             "alpha_mean_at": {f"{hq:g}": float(al[np.argmin(np.abs(H - hq))])
                               for hq in (0.9, 0.6, 0.4, 0.3, 0.2)},

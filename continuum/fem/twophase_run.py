@@ -39,7 +39,7 @@ from continuum.fem.probes import Probe
 from continuum.fem.solver import SolverOptions, solve_with_halving
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
 from continuum.front_case import PHYSICS_FLAGS, FrontCase, add_physics_arguments
-from continuum.physics.twophase import profile_differences
+from continuum.physics.twophase import grid_mode_amplitude, profile_differences
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -229,6 +229,8 @@ def main(argv=None) -> int:
                    "xi_contact": float(cps[-1]) if len(cps) else float("nan"),
                    "n_contacts": len(cps), "n_trapped": tp.n_trapped,
                    "alpha_min": float(np.nanmin(np.where(col["h"] > 0.05, col["alpha"], np.nan))),
+                   # the body's grid-scale mode (20 h∞ behind the initial H = 1/2 point)
+                   "grid_mode": grid_mode_amplitude(col["xi"], col["h"], -20.0),
                    "wall": time.perf_counter() - t0}
             hist.append(row)
             if rank0:
@@ -279,9 +281,10 @@ def main(argv=None) -> int:
             json.dump(summary, f, indent=1, default=float)
         with open(os.path.join(a.out, "history.csv"), "w") as f:
             if hist:
-                f.write(",".join(hist[0]) + "\n")
+                keys = list(hist[-1])     # rows of a run resumed from an older checkpoint may
+                f.write(",".join(keys) + "\n")    # lack a later column: NaN there
                 for r in hist:
-                    f.write(",".join(f"{v:.8g}" for v in r.values()) + "\n")
+                    f.write(",".join(f"{r.get(k, float('nan')):.8g}" for k in keys) + "\n")
         L = case.h
         with open(os.path.join(a.out, "transient_profiles.csv"), "w") as f:
             f.write("t,xi,h,alpha\n")     # nondimensional (h_inf, sqrt(g h_inf))
@@ -370,8 +373,10 @@ def average_front(out, t_min: float) -> dict:
     case = case_from_summary(summ)
     r = time_average(d["t"], d["xi"], d["h"], d["alpha"], t_min, align=True)
     H = r["h_mean"]
+    grid = body_grid_mode(d, r["times"], r["xi_half"])
     res = {"times": r["times"].tolist(), "max_std_H": float(r["h_std"][H > 0.1].max()),
            "aligned_at_half": True, "xi_half": r["xi_half"].tolist(), "drift": r["drift"],
+           "grid_mode_max": max(grid.values()), "grid_mode": grid,
            "alpha_mean_at": {f"{hq:g}": float(r["alpha_mean"][np.argmin(np.abs(H - hq))])
                              for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)}}
     times = r["times"]
@@ -381,6 +386,26 @@ def average_front(out, t_min: float) -> dict:
     res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
                                  al, case, label, r["h_std"]))
     return res
+
+
+GRID_MODE_TOL = 0.01
+
+
+def body_grid_mode(d, times, x_half) -> dict:
+    """t -> the grid-scale mode's amplitude in the body (columns more than 20 h∞ behind the
+    H = 1/2 point, `physics.twophase.grid_mode_amplitude`) of each snapshot; warns on stderr
+    when it exceeds GRID_MODE_TOL (the body is then carrying a numerical mode, docs/front.md)."""
+    from continuum.physics.twophase import grid_mode_amplitude
+    out = {}
+    for t, xh in zip(times, x_half):
+        m = np.isclose(d["t"], t)
+        out[f"{t:g}"] = grid_mode_amplitude(d["xi"][m], d["h"][m], xh - 20.0)
+    worst = max(out, key=out.get)
+    if out[worst] > GRID_MODE_TOL:
+        print(f"warning: the body carries a grid-scale mode of amplitude {out[worst]:.3g} at "
+              f"t = {worst} (> {GRID_MODE_TOL:g}): the mean includes a numerical state",
+              file=sys.stderr)
+    return out
 
 
 def compare_transients(dir_a, dir_b) -> list:

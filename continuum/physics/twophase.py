@@ -234,3 +234,17 @@ def time_average(t, xi, h, alpha, t_min: float, align: bool = False) -> dict:
     a_mean[defined] = np.nanmean(A[:, defined], axis=0)
     return {"times": times, "xi": x, "h_mean": H.mean(axis=0), "h_std": H.std(axis=0),
             "alpha_mean": a_mean, **out}
+
+
+def grid_mode_amplitude(x, h, x_max: float) -> float:
+    """Amplitude of the odd-even (grid-scale) mode of column depths h at columns x < x_max:
+    a quarter of the largest |second difference| over consecutive columns. A smooth profile
+    gives its curvature times dx²/4 (small); h + a(-1)^j gives a exactly plus that. On cells of
+    1.5 h∞ the body of an unstable (roll-wave) layer grows such a mode (docs/front.md)."""
+    x, h = np.asarray(x, dtype=float), np.asarray(h, dtype=float)
+    o = np.argsort(x)
+    x, h = x[o], h[o]
+    hs = h[x < x_max]
+    if hs.size < 3:
+        return 0.0
+    return float(np.abs(hs[2:] - 2.0 * hs[1:-1] + hs[:-2]).max() / 4.0)
