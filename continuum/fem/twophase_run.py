@@ -59,7 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--rho-air", type=float, default=1e-2)
     ap.add_argument("--eps", type=float, default=1e-3)
     ap.add_argument("--snap", type=str, default="1,5,10,20,40,60,90,120,150")
-    ap.add_argument("--dx-max", type=float, default=1.5)
+    # 0.5: on cells of 1.5 h∞ upstream the Fr = 2 body grows a grid-scale mode after t ≈ 40
+    # (docs/front.md, "The fronts by Froude number"); 1.5 was the default before session 7
+    ap.add_argument("--dx-max", type=float, default=0.5)
     ap.add_argument("--out", default="results/front_twophase")
     ap.add_argument("--max-speed", type=float, default=5.0, help="stop when the interface moves faster (units c)")
     ap.add_argument("--contact-slip", type=float, default=0.0,
