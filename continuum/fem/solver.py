@@ -10,6 +10,10 @@ complement, `SchurApproximation`) converges in ~35 iterations per Newton step in
 of the mesh at θ = 25–27°, but is slower than MUMPS up to 232k DOFs and fails for θ ≥ 30°, near
 the lower θ limit and in the start from rest (docs/numerics.md has the numbers).
 
+``lag = k > 1`` keeps the MUMPS LU for k Newton iterations within a solve and solves with GMRES
+on it in between (an inexact Newton; a failed solve is repeated with exact Newton). On the
+two-phase front it is 1.39× faster per unit time (bench/bench_twophase.py, docs/front.md).
+
 `NewtonSolver.solve` checks PETSc's converged reason: on failure it raises `SolveError` with
 a report (reason, iterations, residual history) instead of returning a wrong state. Wall
 times are split into residual assembly, Jacobian assembly and linear solves.
