@@ -324,10 +324,11 @@ class NewtonSolver:
         With a lagged LU (``options.lag > 1``) a failed solve is repeated once from the same
         initial guess with exact Newton; the report then has ``exact_retry`` True and the
         times and counts of both attempts."""
-        x0 = compat.petsc_vec(self.U).copy()
+        lagged = self.options.lag > 1
+        x0 = compat.petsc_vec(self.U).copy() if lagged else None   # the retry's initial guess
         report = self._solve_once()
         report["exact_retry"] = False
-        if not report["converged"] and self.options.lag > 1:
+        if not report["converged"] and lagged:
             first = report
             x0.copy(compat.petsc_vec(self.U))
             self.U.x.scatter_forward()
@@ -341,7 +342,8 @@ class NewtonSolver:
             for k in ("time_total", "time_residual_assembly", "time_jacobian_assembly",
                       "time_linear_solve", "n_residual", "n_jacobian"):
                 report[k] += first[k]
-        x0.destroy()
+        if x0 is not None:
+            x0.destroy()
         if not report["converged"] and raise_on_failure:
             res = ", ".join(f"{r:.3e}" for r in report["residuals"])
             raise SolveError(f"Newton did not converge ({report['reason']}) after "
