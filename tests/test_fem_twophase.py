@@ -175,12 +175,12 @@ def test_reinitialisation_gives_the_exact_distance_and_volume_correction_the_shi
     assert tp.volume() == pytest.approx(L * 1.05, rel=1e-11)
 
 
-def _front(contact_slip, t_end=1.0, slip_zone=0.0, slip_friction=0.0):
+def _front(contact_slip, t_end=1.0, slip_zone=0.0, slip_friction=0.0, **extra):
     case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
                          contact_slip=contact_slip, rho_ratio=1e-3, eta_air=1e-3,
                          slip_zone=slip_zone, slip_friction=slip_friction, slip_eps=0.05,
-                         bed_refine=1, volume_correction=False)
+                         bed_refine=1, volume_correction=False, **extra)
     tp = TwoPhaseFront(case, s)
     tp.initial_state()
     dt, dt_prev, n = 0.005, None, 0
@@ -228,6 +228,55 @@ def test_slip_zone_lets_the_flow_carry_the_contact_point(mu_b):
     assert np.max(np.abs(u[far, 0] + tp.c)) < 1e-4           # measured 4.5e-5
 
 
+@pytest.mark.parametrize("nz", [10, 20, 40, 80])
+def test_compression_converges_at_second_order_to_the_tanh_profile_conserving_volume(nz):
+    # (C) alone on the flat layer (n = -e_z), from a linear ramp of the same volume, to its
+    # steady state; exact: ψ = 1/(1 + exp(-(z0 - z)/ε)) with z0 fixed by the volume (the
+    # profile's tail beyond z = 1.5 is cut). ε = 0.05 on every mesh. Measured max errors:
+    # 1.49e-2, 4.63e-3, 1.18e-3, 2.97e-4 (ratios 3.2, 3.9, 4.0); volume kept to 2e-14
+    from scipy import integrate, optimize
+
+    from continuum.physics.twophase import cls_profile
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    s = TwoPhaseSettings(length_down=1.0, dx_front=0.5, nz=nz, bed_refine=1, interface="conservative",
+                         cls_dtau=2.0, cls_eps=0.05 * nz, cls_bed=0.0)
+    tp = TwoPhaseFront(case, s, layer=True)
+    tp.phi.interpolate(lambda x: np.clip(1.0 - x[1], -0.5, 0.5))
+    z = tp.L.tabulate_dof_coordinates()[:, 1]
+    tp.psi.x.array[:] = np.clip(0.5 + (1.0 - z) / 0.4, 0.0, 1.0)
+    v0 = tp.volume()
+    tp.compress(300)
+    assert abs(tp.volume() - v0) < 1e-13
+    z0 = optimize.brentq(lambda z0: integrate.quad(lambda zz: float(cls_profile(z0 - zz, 0.05)), 0.0, 1.5,
+                                                   points=[z0], epsabs=1e-14)[0] - v0, 0.9, 1.1, xtol=1e-14)
+    err = np.abs(tp.psi.x.array - cls_profile(z0 - z, 0.05)).max()
+    bound = {10: 1.6e-2, 20: 5e-3, 40: 1.3e-3, 80: 3.3e-4}[nz]     # 1.49e-2 / 4^k, + 10%
+    assert err < bound, err
+
+
+def test_conservative_interface_keeps_the_grain_volume_to_round_off():
+    # the front to t = 1 with ψ in conservation form, no correction: ∫ψ equals the initial
+    # volume minus the transport's own boundary fluxes to round-off (measured 4e-15), while
+    # those fluxes change it (the inflow brings grains); the contact point moves with the
+    # front as with the level set (tip >= 3.0, initial 3.08)
+    tp, xb, pb = _front(0.0, slip_zone=0.125, slip_friction=0.0, interface="conservative")
+    assert abs(tp.volume_defect) < 1e-12
+    assert abs(tp.V_target - tp.volume0) > 1e-3
+    tip = xb[pb > 0].max()
+    assert tip >= 3.0 - 1e-12 and np.all(pb[xb < tip] > 0)
+    lo, hi = tp.psi_bounds()
+    assert -0.1 < lo <= 0.0 and 1.0 <= hi < 1.1          # measured -0.05, 1.001
+
+
+def test_conservative_interface_settings_are_checked():
+    from continuum.errors import ParameterError
+    for kw, name in (({"interface": "vof"}, "interface"), ({"cls_eps": 0.0}, "cls_eps"),
+                     ({"cls_bed": -1.0}, "cls_bed"), ({"cls_steps": -1}, "cls_steps"),
+                     ({"interface": "conservative", "reinit_keep_contact": 0.5}, "reinit_keep_contact")):
+        with pytest.raises(ParameterError, match=name):
+            TwoPhaseSettings(**kw)
+
+
 @pytest.mark.mpi
 @pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
 def test_front_two_ranks_equal_serial(tmp_path):
@@ -254,7 +303,8 @@ def test_front_two_ranks_equal_serial(tmp_path):
 
 
 @pytest.mark.parametrize("args, name", [(["--slip-friction", "-1"], "slip_friction"),
-                                        (["--slip-zone", "0.5"], "slip_zone")])
+                                        (["--slip-zone", "0.5"], "slip_zone"),
+                                        (["--cls-eps", "-1"], "cls_eps")])
 def test_validation_script_rejects_bad_settings_in_one_line(args, name, tmp_path):
     script = os.path.join(REPO, "validation", "front_twophase.py")
     p = subprocess.run([sys.executable, script, *args, "--out", str(tmp_path)], env=ENV,
@@ -333,8 +383,8 @@ def test_validation_average_of_a_run(tmp_path):
     assert tab["alpha_1"]["rms_inflection_tangent"] > 0.1
 
 
-@pytest.mark.parametrize("ranks", [1, 2])
-def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
+@pytest.mark.parametrize("ranks, interface", [(1, "levelset"), (2, "levelset"), (1, "conservative")])
+def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interface):
     # a serial run to t = 0.6 in one go, and the same run stopped at 0.3 then resumed (the
     # snapshot at 0.3 makes both land on it). ranks = 1: all serial, the same profiles,
     # snapshots and history bit for bit. ranks = 2: the first half on two ranks, the resume on
@@ -343,7 +393,7 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks):
     assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
     script = os.path.join(REPO, "validation", "front_twophase.py")
     common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
-              "--snap", "0.3,0.6", "--checkpoint-every", "0"]
+              "--snap", "0.3,0.6", "--checkpoint-every", "0", "--interface", interface]
 
     def run(prefix, *extra, check=True):
         p = subprocess.run([*prefix, sys.executable, script, *common, *extra], env=ENV,

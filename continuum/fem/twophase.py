@@ -37,8 +37,31 @@ With friction, the nose overruns light fluid and rides on it (measured); ``air_e
 light fluid lying under grains leave, ∇·u = -k (1 - H) there (the air escaping through the
 pores; the grains' volume is untouched).
 
+Conservative interface (``interface = "conservative"``, Olsson & Kreiss 2005, Olsson, Kreiss &
+Zahedi 2007): the transported field is the grain fraction ψ ∈ [0, 1] itself (Q1), H = ψ (clipped
+to [0, 1] in ρ and η only), advected in conservation form
+
+    ∂ψ/∂t + ∇·(ψ u) = 0,                                                          (2c)
+
+Crank–Nicolson, SUPG, upwind boundary fluxes (ψ out where u·n > 0, the inflow value where
+u·n < 0). Summed over the test functions (a partition of unity) the discrete (2c) is
+d/dt ∫ψ = -∮ ψ̂ u·n exactly, whatever ∇·u is: the grain volume changes by the boundary fluxes
+only, to round-off, with no correction. After each step ψ is sharpened by ``cls_steps``
+pseudo-time steps Δτ of
+
+    ∂ψ/∂τ + ∇·(ψ (1 - ψ) n) = ∇·(ε (∇ψ·n) n),   n = ∇φ/|∇φ|,                      (C)
+
+backward Euler with ψ(1 - ψ) ≈ ψ^{k+1} (1 - ψ^k), zero flux through ∂Ω: also conservative to
+round-off. Its steady state across a flat interface is ψ = 1/(1 + exp(-φ/ε))
+(`physics.twophase.cls_profile`). ε = ``cls_eps`` × the cell's size along n,
+sqrt((n_x Δx)² + (n_z Δz)²), so that the profile spans the same number of cells whatever the
+interface's orientation (cells are 0.25 × 0.1 h∞ in the front). φ is then only geometry: the
+signed distance to the ψ = 1/2 contour (the same marching squares), recomputed after each step,
+for n, the slip zone and the contact points; it is never fed back into ψ.
+
 Depth-averaged quantities of the simulation: column depth h(ξ) = ∫ H(φ) dz, flux
-q(ξ) = ∫ H(φ) u dz, lab-frame shape factor α(ξ) = h ∫H (u + c)² dz / (∫H (u + c) dz)².
+q(ξ) = ∫ H(φ) u dz, lab-frame shape factor α(ξ) = h ∫H (u + c)² dz / (∫H (u + c) dz)² (H = ψ
+with the conservative interface).
 """
 from __future__ import annotations
 
@@ -57,7 +80,8 @@ from continuum.fem.probes import Probe, gauss_line
 from continuum.fem.solver import NewtonSolver, SolverOptions
 from continuum.front_case import FrontCase
 from continuum.physics import bagnold
-from continuum.physics.twophase import contact_points, distance_to_segments, graded_nodes, zero_contour
+from continuum.physics.twophase import (cls_profile, contact_points, distance_to_segments, graded_nodes,
+                                        zero_contour)
 from continuum.physics.twophase import heaviside as heaviside_np
 
 
@@ -103,6 +127,12 @@ class TwoPhaseSettings:
                                      # the boundary fluxes give (the defect is reported)
     initial_alpha: float = 1.0  # initial shape: the seed's front with this α (1: finite tip)
     quadrature_degree: int = 4
+    interface: str = "levelset"  # "conservative": the grain fraction ψ transported in
+                                 # conservation form and sharpened by (C) (module docstring)
+    cls_eps: float = 0.5         # ε of (C) in cells along the normal
+    cls_dtau: float = 0.5        # Δτ of a compression step, in units of 1/nz
+    cls_steps: int = 1           # compression steps after each flow step
+    cls_bed: float = 0.2         # (C) is faded out below this height (h∞; 0: everywhere on)
 
     def __post_init__(self):
         for name in ("length_up", "length_down", "height", "dx_front", "dx_max", "refine_up",
@@ -125,7 +155,17 @@ class TwoPhaseSettings:
             raise ParameterError("slip_friction", self.slip_friction, "[0, inf)")
         if not (self.reinit_keep_contact >= 0 and math.isfinite(self.reinit_keep_contact)):
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact, "[0, inf) h_inf")
-        for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1), ("bed_refine", 1)):
+        if self.interface not in ("levelset", "conservative"):
+            raise ParameterError("interface", self.interface, "levelset or conservative")
+        require_positive("cls_eps", self.cls_eps)
+        require_positive("cls_dtau", self.cls_dtau)
+        if not (self.cls_bed >= 0 and math.isfinite(self.cls_bed)):
+            raise ParameterError("cls_bed", self.cls_bed, "[0, inf) h_inf")
+        if self.interface == "conservative" and self.reinit_keep_contact > 0:
+            raise ParameterError("reinit_keep_contact", self.reinit_keep_contact,
+                                 "0 with the conservative interface (ψ is never re-initialised)")
+        for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1), ("bed_refine", 1),
+                         ("cls_steps", 0)):
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo:
                 raise ParameterError(name, v, f"integers >= {lo}")
@@ -185,6 +225,9 @@ class TwoPhaseFront:
         self.L = compat.scalar_space(msh, 1)
         self.U, self.U_n, self.U_nm1 = (fem.Function(self.W) for _ in range(3))
         self.phi, self.phi_n = fem.Function(self.L, name="phi"), fem.Function(self.L)
+        self.conservative = s.interface == "conservative"
+        self.psi, self.psi_n = fem.Function(self.L, name="psi"), fem.Function(self.L)
+        self.eps0 = s.cls_eps / s.nz     # ε of a flat interface at z = 1 (rows 1/nz there)
         self.k = flow.FlowConstants.create(msh)
         k = self.k
         k.gravity.value[:] = (math.sin(self.theta), -math.cos(self.theta))
@@ -206,6 +249,13 @@ class TwoPhaseFront:
         self.n_trapped = 0
 
     # ------------------------------------------------------------ set-up
+    def grain_fraction(self):
+        """H in ρ and η: H(φ) of the level set, or ψ clipped to [0, 1] (the conservative
+        interface; ψ itself, unclipped, is the conserved volume)."""
+        if self.conservative:
+            return ufl.max_value(ufl.min_value(self.psi, 1.0), 0.0)
+        return heaviside(self.phi, self.w)
+
     def _facets(self):
         msh, s = self.msh, self.s
         fdim = msh.topology.dim - 1
@@ -275,7 +325,7 @@ class TwoPhaseFront:
         v, q = ufl.split(V)
         u_n, _ = ufl.split(self.U_n)
         u_nm1, _ = ufl.split(self.U_nm1)
-        H = heaviside(self.phi, self.w)
+        H = self.grain_fraction()
         rho = self.r + (1.0 - self.r) * H
         rf = flow.rheofields(u, p, self.case.rheology, k)
         eta = (1.0 - H) * self.eta_a + H * rf.eta
@@ -364,19 +414,112 @@ class TwoPhaseFront:
         self.ls_L = compat.form(ufl.rhs(a_all))
         self.ls_A = compat.create_matrix(self.ls_a)
         self.ls_b = compat.create_vector(self.ls_L)
-        ksp = PETSc.KSP().create(self.comm)
-        ksp.setOperators(self.ls_A)
-        ksp.setType("preonly")
-        pc = ksp.getPC()
-        pc.setType("lu")
-        pc.setFactorSolverType("mumps")
-        self.ls_ksp = ksp
+
+        def ksp_of(A):
+            ksp = PETSc.KSP().create(self.comm)
+            ksp.setOperators(A)
+            ksp.setType("preonly")
+            pc = ksp.getPC()
+            pc.setType("lu")
+            pc.setFactorSolverType("mumps")
+            return ksp
+        self.ls_ksp = ksp_of(self.ls_A)
+        if self.conservative:
+            self._cls_forms(ksp_of)
         # grain volume and the band's largest interface speed
         dxq = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": 4})
-        self.volume_form = compat.form(self.H * dxq)
-        self.band_form = compat.form(ufl.derivative(self.H, self.phi, compat.constant(msh, 1.0)) * dxq)   # dV/dδ
+        self.volume_form = compat.form((self.psi if self.conservative else self.H) * dxq)
+        if not self.conservative:      # dV/dδ of the volume correction
+            self.band_form = compat.form(ufl.derivative(self.H, self.phi, compat.constant(msh, 1.0)) * dxq)
         u_flow = ufl.split(self.U)[0]
         self.flux_form = compat.form(self.H * ufl.dot(u_flow, n) * ufl.ds)          # grains out
+
+    def _cls_forms(self, ksp_of):
+        """The conservative interface's transport (2c) and compression (C) forms, and the
+        transport's own boundary flux (the V_target bookkeeping uses exactly it)."""
+        msh, L, s = self.msh, self.L, self.s
+        psi, chi = ufl.TrialFunction(L), ufl.TestFunction(L)
+        u, dt = self.u_ls, self.dt_c
+        x = ufl.SpatialCoordinate(msh)
+        n = ufl.FacetNormal(msh)
+        dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": 4})
+        hcell = ufl.CellDiameter(msh)
+        unorm = ufl.sqrt(ufl.dot(u, u) + 1e-12)
+        tau = 1.0 / ufl.sqrt((2.0 / dt) ** 2 + (2.0 * unorm / hcell) ** 2)
+        g_up = 0.5 * (1.0 + ufl.tanh(0.5 * (1.0 - x[1]) / self.eps0))
+        zero = 0.0 * x[1]
+        inflow_value = {self.tags["in_grain"]: g_up, self.tags["in_air"]: g_up}
+        un = ufl.dot(u, n)
+        un_out, un_in = 0.5 * (un + abs(un)), 0.5 * (un - abs(un))
+        # one quadrature rule for the scheme's boundary flux and its bookkeeping, so that the
+        # test functions' sum (1) gives the latter exactly (|u·n| and tanh are not polynomials)
+        ds = ufl.Measure("ds", domain=msh, subdomain_data=self.ft, metadata={"quadrature_degree": 6})
+
+        def boundary(mid):
+            return sum((un_out * mid + un_in * inflow_value.get(tag, zero)) * ds(tag)
+                       for tag in self.tags.values())
+
+        mid = 0.5 * (psi + self.psi_n)
+        R = (psi - self.psi_n) / dt + ufl.dot(u, ufl.grad(mid)) + mid * ufl.div(u)
+        a_all = (((psi - self.psi_n) / dt) * chi - mid * ufl.dot(u, ufl.grad(chi))
+                 + tau * R * ufl.dot(u, ufl.grad(chi))) * dx
+        a_all += sum((un_out * mid + un_in * inflow_value.get(tag, zero)) * chi * ds(tag)
+                     for tag in self.tags.values())
+        self.cls_a, self.cls_L = compat.form(ufl.lhs(a_all)), compat.form(ufl.rhs(a_all))
+        self.cls_A = compat.create_matrix(self.cls_a)
+        self.cls_b = compat.create_vector(self.cls_L)
+        self.cls_ksp = ksp_of(self.cls_A)
+        self.cls_flux_form = compat.form(boundary(0.5 * (self.psi + self.psi_n)))
+        # (C): n from the signed distance (0 beyond phi_cap, where (C) then does nothing)
+        gphi = ufl.grad(self.phi)
+        nh = gphi / ufl.sqrt(ufl.dot(gphi, gphi) + 1e-12)
+        # the cell's extents: J = ∂x/∂X has one non-zero entry per row on the axis-aligned
+        # cells, but which one depends on the cell's orientation (J00 = 0 on some: measured)
+        J = ufl.Jacobian(msh)
+        hx, hz = abs(J[0, 0]) + abs(J[0, 1]), abs(J[1, 0]) + abs(J[1, 1])
+        eps = s.cls_eps * ufl.sqrt((nh[0] * hx) ** 2 + (nh[1] * hz) ** 2)
+        self.dtau = compat.constant(msh, s.cls_dtau / s.nz)
+        pk = self.psi
+        # backward Euler, ψ(1 - ψ) ≈ ψ^{k+1}(1 - ψ^k) (explicit compression with Crank–Nicolson
+        # diffusion converges the same on the flat layer; the implicit form is the robust one)
+        # off near the bed (ω = min(z/cls_bed, 1)): in the thin wedge at the contact line
+        # the tanh profile does not fit and (C) drains the wedge, moving the contact point by
+        # 0.03 h∞ per step at Fr = 0.5 (12 c; measured); ω F keeps (C) conservative
+        omega = ufl.min_value(x[1] / s.cls_bed, 1.0) if s.cls_bed > 0 else 1.0
+        c = (psi * chi / self.dtau - omega * psi * (1.0 - pk) * ufl.dot(nh, ufl.grad(chi))
+             + omega * eps * ufl.dot(ufl.grad(psi), nh) * ufl.dot(nh, ufl.grad(chi))) * dx
+        self.cmp_L = compat.form(pk * chi / self.dtau * dx)
+        self.cmp_a = compat.form(c)
+        self.cmp_A = compat.create_matrix(self.cmp_a)
+        self.cmp_b = compat.create_vector(self.cmp_L)
+        self.cmp_ksp = ksp_of(self.cmp_A)
+
+    def _solve_into(self, A, b, a_form, L_form, ksp, target):
+        A.zeroEntries()
+        compat.assemble_matrix(A, a_form, [])
+        A.assemble()
+        with b.localForm() as bl:
+            bl.set(0.0)
+        compat.assemble_vector(b, L_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        ksp.setOperators(A)
+        ksp.solve(b, compat.petsc_vec(target))
+        target.x.scatter_forward()
+
+    def compress(self, steps: int | None = None):
+        """``steps`` pseudo-time steps of (C) (n from the current φ); conservative."""
+        for _ in range(self.s.cls_steps if steps is None else steps):
+            self._solve_into(self.cmp_A, self.cmp_b, self.cmp_a, self.cmp_L, self.cmp_ksp, self.psi)
+
+    def transport_flux(self) -> float:
+        """Grain volume leaving Ω per unit time in the last conservative transport step,
+        ∮ ψ̂ u·n (ψ̂ = (ψ + ψ_n)/2 out, the inflow value in)."""
+        return self.comm.allreduce(fem.assemble_scalar(self.cls_flux_form), op=MPI.SUM)
+
+    def psi_bounds(self) -> tuple:
+        a = self.psi.x.array
+        return (self.comm.allreduce(float(a.min()), op=MPI.MIN),
+                self.comm.allreduce(float(a.max()), op=MPI.MAX))
 
     def _columns(self):
         """Gauss points on vertical lines at the mid-points of the cell columns."""
@@ -415,7 +558,8 @@ class TwoPhaseFront:
         xi_tip = float(xi[wet].max())
         self.phi.interpolate(lambda x: np.where(x[0] < xi_tip, h_of(x[0]) - x[1],
                                                 -np.hypot(x[0] - xi_tip, x[1]) - 1e-3))
-        self.reinitialise()
+        self.phi.x.array[:] = self.signed_distance(self.phi.x.array)   # (ψ is built from it)
+        self.phi.x.scatter_forward()
 
         def u0(x):
             h = np.maximum(h_of(x[0]), 1e-6)
@@ -435,6 +579,14 @@ class TwoPhaseFront:
         self.U.x.scatter_forward()
         self.U_n.x.array[:] = self.U.x.array
         self.U_nm1.x.array[:] = self.U.x.array
+        if self.conservative:
+            # ψ from the distance, then (C) to its discrete equilibrium (ε varies with n; 20
+            # steps left the contact point moving at 12 c in the first step at Fr = 0.5: measured)
+            self.psi.x.array[:] = cls_profile(self.phi.x.array, self.eps0)
+            for _ in range(10):      # n follows the compressed contour
+                self.compress(20)
+                self.reinitialise()
+            self.psi_n.x.array[:] = self.psi.x.array
         self.phi_n.x.array[:] = self.phi.x.array
         self.V_target = self.volume0 = self.volume()
         self.volume_defect, self.shift = 0.0, 0.0
@@ -474,22 +626,32 @@ class TwoPhaseFront:
             dt = min(dt * growth, dt_max)
         return {"steps": n, "rate": change, "converged": change < tol, "last": rep}
 
-    def reinitialise(self):
-        """φ ← signed distance to its zero contour (sign kept)."""
+    def signed_distance(self, f: np.ndarray) -> np.ndarray:
+        """The signed distance (sign of f, truncated at ±phi_cap) to the zero contour of the
+        Q1 nodal field f (local array; collective)."""
         L = self.L
         dm = compat.cell_dofs(L)
         n_owned = compat.num_owned_cells(self.msh)
         xyz = L.tabulate_dof_coordinates()[:, :2]
         cells = dm[:n_owned]
-        segs = zero_contour(xyz[cells], self.phi.x.array[cells])
+        segs = zero_contour(xyz[cells], f[cells])
         allsegs = np.concatenate([sg for sg in self.comm.allgather(segs) if len(sg)] or [np.zeros((0, 2, 2))])
         dist = distance_to_segments(xyz, allsegs)
-        sign = np.sign(self.phi.x.array)
-        dist = np.where(np.isfinite(dist), dist, np.abs(self.phi.x.array))
+        dist = np.where(np.isfinite(dist), dist, np.abs(f))
         # a narrow-band distance: truncated at ±phi_cap (≫ the band half-width w), so that the
         # inflow values and the far field agree (an untruncated -36 next to the inflow's value
         # made SUPG overshoot above zero at the outlet: spurious grains, measured)
-        new = sign * np.minimum(dist, self.s.phi_cap)
+        return np.sign(f) * np.minimum(dist, self.s.phi_cap)
+
+    def reinitialise(self):
+        """φ ← signed distance to its zero contour (sign kept); with the conservative interface,
+        to the ψ = 1/2 contour (ψ unchanged)."""
+        if self.conservative:
+            self.phi.x.array[:] = self.signed_distance(self.psi.x.array - 0.5)
+            self.phi.x.scatter_forward()
+            return
+        xyz = self.L.tabulate_dof_coordinates()[:, :2]
+        new = self.signed_distance(self.phi.x.array)
         r = self.s.reinit_keep_contact
         if r > 0:
             cps = self.contact_points()
@@ -527,6 +689,10 @@ class TwoPhaseFront:
         a = self.u_ls.x.array.reshape(-1, 2)
         a[self._ls_low, 0] = a[self._ls_src, 0]   # the streamwise component only: w = 0 on the bed
         self.u_ls.x.scatter_forward()
+        if self.conservative:
+            self.psi_n.x.array[:] = self.psi.x.array
+            self._solve_into(self.cls_A, self.cls_b, self.cls_a, self.cls_L, self.cls_ksp, self.psi)
+            return
         A, b = self.ls_A, self.ls_b
         A.zeroEntries()
         compat.assemble_matrix(A, self.ls_a, [])
@@ -583,6 +749,15 @@ class TwoPhaseFront:
     def _step(self, dt):
         if self.s.air_escape > 0:
             self.n_trapped = self.update_trapped()
+        if self.conservative:
+            report = self.solver.solve()
+            self.phi_n.x.array[:] = self.phi.x.array
+            self.advect(dt)
+            self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
+            self.reinitialise()          # n of (C) at the advected interface
+            self.compress()
+            self.reinitialise()          # the geometry of the next step
+            return report
         flux_old = self.boundary_flux()
         report = self.solver.solve()
         self.phi_n.x.array[:] = self.phi.x.array
@@ -596,6 +771,9 @@ class TwoPhaseFront:
         self.t += dt
         self.V_target -= self._pending_flux
         rate = self.interface_speed(dt)
+        if self.conservative:     # nothing to correct: the defect is the scheme's, measured
+            self.volume_defect = self.volume() / self.V_target - 1.0
+            return rate
         if n_step % self.s.reinit_every == 0:
             self.reinitialise()
             self.volume_defect = self.volume() / self.V_target - 1.0
@@ -604,7 +782,22 @@ class TwoPhaseFront:
         return rate
 
     def interface_speed(self, dt) -> float:
-        """max over nodes with |φ| < w of |φ - φ_n|/dt / c: the normal speed of the interface."""
+        """max over nodes with |φ| < w of |φ - φ_n|/dt / c: the normal speed of the interface.
+        Conservative interface: max |ψ - ψ_n| / (dt |∇ψ|) / c over the nodes where ψ and ψ_n
+        are both in (0.05, 0.95) (the distance φ jumps where a diffuse patch crosses ψ = 1/2 and
+        its contour appears: a "speed" of 11 c at Fr = 0.5 that was no motion; measured)."""
+        if self.conservative:
+            if not hasattr(self, "_grad_psi"):
+                self._grad_psi = fem.Function(self.L)
+                g = ufl.grad(self.psi)
+                self._grad_psi_expr = compat.expression(ufl.sqrt(ufl.dot(g, g)), self.L)
+            self._grad_psi.interpolate(self._grad_psi_expr)
+            a, b = self.psi.x.array, self.psi_n.x.array
+            band = (a > 0.05) & (a < 0.95) & (b > 0.05) & (b < 0.95)
+            g = self._grad_psi.x.array[band]
+            v = np.abs(a - b)[band] / (dt * np.maximum(g, 1e-12))
+            m = float(v.max()) if v.size else 0.0
+            return self.comm.allreduce(m, op=MPI.MAX) / self.c
         w = compat.constant_value(self.w)
         band = np.abs(self.phi.x.array) < w
         v = np.abs(self.phi.x.array - self.phi_n.x.array)[band] / dt
@@ -627,6 +820,8 @@ class TwoPhaseFront:
             self._ckpt_groups = ck.mixed_groups(self.W, "W") + [ck.plain_group(self.L, "L")]
         arrays = {"W0": {"U_n": self.U_n.x.array, "U_nm1": self.U_nm1.x.array},
                   "L": {"phi": self.phi.x.array, "phi_n": self.phi_n.x.array}}
+        if self.conservative:
+            arrays["L"].update(psi=self.psi.x.array, psi_n=self.psi_n.x.array)
         arrays["W1"] = arrays["W0"]
         return self._ckpt_groups, arrays
 
@@ -677,9 +872,11 @@ class TwoPhaseFront:
         """h, q (front frame), α (lab frame), mean u per column, and the top of the grains."""
         s = self.s
         uu = self.probe(self.U.sub(0).collapse())
-        ph = self.probe(self.phi)
         nx, nzg = len(self.col_x), len(self.col_z)
-        Hs = heaviside_np(ph, s.ls_width / s.nz).reshape(nx, nzg)
+        if self.conservative:
+            Hs = np.clip(self.probe(self.psi), 0.0, 1.0).reshape(nx, nzg)
+        else:
+            Hs = heaviside_np(self.probe(self.phi), s.ls_width / s.nz).reshape(nx, nzg)
         ux = uu[:, 0].reshape(nx, nzg)
         w = self.col_w[None, :]
         h = (Hs * w).sum(axis=1)

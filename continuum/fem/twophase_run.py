@@ -79,6 +79,14 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--lag", type=int, default=5,
                     help="a new LU every LAG Newton iterations, GMRES on the last one in between "
                          "(1 = exact Newton)")
+    ap.add_argument("--interface", choices=("levelset", "conservative"), default="levelset",
+                    help="levelset: φ re-initialised and volume-corrected; conservative: the grain "
+                         "fraction ψ in conservation form, sharpened (Olsson-Kreiss)")
+    ap.add_argument("--cls-eps", type=float, default=0.5, help="ε of the compression, in cells along n")
+    ap.add_argument("--cls-steps", type=int, default=1, help="compression steps per time step")
+    ap.add_argument("--cls-dtau", type=float, default=0.5, help="compression pseudo-step, units 1/nz")
+    ap.add_argument("--cls-bed", type=float, default=0.2,
+                    help="the compression fades out below this height (h_inf)")
     ap.add_argument("--reinit-every", type=int, default=5)
     ap.add_argument("--reinit-keep-contact", type=float, default=0.0,
                     help="leave the level set un-re-initialised within this distance (h_inf) of "
@@ -150,7 +158,9 @@ def main(argv=None) -> int:
                          air_escape=a.air_escape,
                          volume_correction=a.volume_correction,
                          reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
-                         eta_air=a.eta_air, rho_ratio=a.rho_air)
+                         eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
+                         cls_eps=a.cls_eps, cls_steps=a.cls_steps, cls_dtau=a.cls_dtau,
+                         cls_bed=a.cls_bed)
     tp = TwoPhaseFront(case, s, comm=comm,
                        options=SolverOptions(max_it=40, rtol=a.newton_rtol, lag=a.lag))
     tp.initial_state()
@@ -234,6 +244,8 @@ def main(argv=None) -> int:
                    # the body's grid-scale mode (20 h∞ behind the initial H = 1/2 point)
                    "grid_mode": grid_mode_amplitude(col["xi"], col["h"], -20.0),
                    "wall": time.perf_counter() - t0}
+            if tp.conservative:
+                row["psi_min"], row["psi_max"] = tp.psi_bounds()
             hist.append(row)
             if rank0:
                 print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
@@ -308,9 +320,11 @@ PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
                "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
-               "newton_rtol", "lag", *PHYSICS)
+               "newton_rtol", "lag", "interface", "cls_eps", "cls_steps", "cls_dtau", "cls_bed",
+               *PHYSICS)
 # the values of settings added later, in checkpoints written before them
-OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, **{k: None for k in PHYSICS}}
+OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
+                "cls_dtau": 0.5, "cls_bed": 0.2, **{k: None for k in PHYSICS}}
 
 
 def make_case(a) -> FrontCase:

@@ -34,6 +34,14 @@ def heaviside(phi, w: float):
     return np.where(phi < -w, 0.0, np.where(phi > w, 1.0, s))
 
 
+def cls_profile(phi, eps: float):
+    """The conservative level set's equilibrium profile ψ = 1/(1 + exp(-φ/ε)) of a flat interface
+    (φ the signed distance, > 0 in the grains): the steady state of the compression step
+    ∂ψ/∂τ + ∇·(ψ(1 - ψ) n) = ∇·(ε (∇ψ·n) n) (Olsson, Kreiss & Zahedi 2007). ψ(φ) + ψ(-φ) = 1,
+    so a flat interface keeps its depth, as with (H)."""
+    return 0.5 * (1.0 + np.tanh(0.5 * np.asarray(phi, dtype=float) / eps))
+
+
 def heaviside_integral(s, w: float):
     """G(s) = ∫_{-w}^{s} H(φ) dφ."""
     s = np.asarray(s, dtype=float)
