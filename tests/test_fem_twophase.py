@@ -268,6 +268,24 @@ def test_conservative_interface_keeps_the_grain_volume_to_round_off():
     assert -0.1 < lo <= 0.0 and 1.0 <= hi < 1.1          # measured -0.05, 1.001
 
 
+@pytest.mark.parametrize("nz, z0, rel", [(10, 1.0, 0.08), (10, 1.03, 0.15), (40, 1.0075, 0.012)])
+def test_conservative_interface_speed_is_the_contour_displacement_rate(nz, z0, rel):
+    # ψ_n the flat equilibrium profile (ε = 0.05) at z0, ψ the same raised by δ: the ψ = 1/2
+    # contour moves by δ in dt. The cell estimate (mean Δψ over the cell's fitted gradient)
+    # converges at second order: measured 0.932 / 0.865 (z0 on / off a node) at nz = 10,
+    # 0.967 / 0.961 at 20, 0.990 at 40, 0.9975 at 80
+    from continuum.physics.twophase import cls_profile
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_down=1.0, dx_front=0.5, nz=nz, bed_refine=1,
+                                              interface="conservative", cls_eps=0.05 * nz), layer=True)
+    z = tp.L.tabulate_dof_coordinates()[:, 1]
+    delta, dt = 1e-4, 0.01
+    tp.psi_n.x.array[:] = cls_profile(z0 - z, 0.05)
+    tp.psi.x.array[:] = cls_profile(z0 + delta - z, 0.05)
+    tp.c = 1.0                  # the lab-frame layer has c = 0; the speed is in units of c
+    assert tp._advection_speed(dt) == pytest.approx(delta / dt, rel=rel)
+
+
 def test_conservative_interface_settings_are_checked():
     from continuum.errors import ParameterError
     for kw, name in (({"interface": "vof"}, "interface"), ({"cls_eps": 0.0}, "cls_eps"),

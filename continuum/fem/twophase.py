@@ -132,7 +132,7 @@ class TwoPhaseSettings:
     cls_eps: float = 0.5         # ε of (C) in cells along the normal
     cls_dtau: float = 0.5        # Δτ of a compression step, in units of 1/nz
     cls_steps: int = 1           # compression steps after each flow step
-    cls_bed: float = 0.2         # (C) is faded out below this height (h∞; 0: everywhere on)
+    cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
 
     def __post_init__(self):
         for name in ("length_up", "length_down", "height", "dx_front", "dx_max", "refine_up",
@@ -482,9 +482,11 @@ class TwoPhaseFront:
         pk = self.psi
         # backward Euler, ψ(1 - ψ) ≈ ψ^{k+1}(1 - ψ^k) (explicit compression with Crank–Nicolson
         # diffusion converges the same on the flat layer; the implicit form is the robust one)
-        # off near the bed (ω = min(z/cls_bed, 1)): in the thin wedge at the contact line
-        # the tanh profile does not fit and (C) drains the wedge, moving the contact point by
-        # 0.03 h∞ per step at Fr = 0.5 (12 c; measured); ω F keeps (C) conservative
+        # optionally faded out near the bed (ω = min(z/cls_bed, 1); ω F keeps (C) conservative).
+        # At Fr = 0.5 the nose below cls_bed = 0.2 then stays diffuse, |∇ψ| small there, and the
+        # run stopped at t = 13.7 on an interface "speed" of 8.6 c; with (C) everywhere it runs
+        # on (measured). The contact point's drift under (C) alone is a start-up transient
+        # (0.035 h∞ in 20 steps, then 1e-3 per 20: measured), taken out by initial_state
         omega = ufl.min_value(x[1] / s.cls_bed, 1.0) if s.cls_bed > 0 else 1.0
         c = (psi * chi / self.dtau - omega * psi * (1.0 - pk) * ufl.dot(nh, ufl.grad(chi))
              + omega * eps * ufl.dot(ufl.grad(psi), nh) * ufl.dot(nh, ufl.grad(chi))) * dx
@@ -754,6 +756,7 @@ class TwoPhaseFront:
             self.phi_n.x.array[:] = self.phi.x.array
             self.advect(dt)
             self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
+            self._adv_speed = self._advection_speed(dt)
             self.reinitialise()          # n of (C) at the advected interface
             self.compress()
             self.reinitialise()          # the geometry of the next step
@@ -783,25 +786,37 @@ class TwoPhaseFront:
 
     def interface_speed(self, dt) -> float:
         """max over nodes with |φ| < w of |φ - φ_n|/dt / c: the normal speed of the interface.
-        Conservative interface: max |ψ - ψ_n| / (dt |∇ψ|) / c over the nodes where ψ and ψ_n
-        are both in (0.05, 0.95) (the distance φ jumps where a diffuse patch crosses ψ = 1/2 and
-        its contour appears: a "speed" of 11 c at Fr = 0.5 that was no motion; measured)."""
+        Conservative interface: the transport's part of the step, |ψ_adv - ψ_n| / (dt |∇ψ_n|)
+        / c on the ψ_n = 1/2 contour (`_advection_speed`, ≈ |u·n|/c): the
+        compression's change of ψ does not scale with dt (divided by the short steps that land
+        on snapshot times it read 7 c), and the distance φ jumps where a diffuse patch crosses
+        ψ = 1/2 and its contour appears (11 c at Fr = 0.5 that was no motion; measured)."""
         if self.conservative:
-            if not hasattr(self, "_grad_psi"):
-                self._grad_psi = fem.Function(self.L)
-                g = ufl.grad(self.psi)
-                self._grad_psi_expr = compat.expression(ufl.sqrt(ufl.dot(g, g)), self.L)
-            self._grad_psi.interpolate(self._grad_psi_expr)
-            a, b = self.psi.x.array, self.psi_n.x.array
-            band = (a > 0.05) & (a < 0.95) & (b > 0.05) & (b < 0.95)
-            g = self._grad_psi.x.array[band]
-            v = np.abs(a - b)[band] / (dt * np.maximum(g, 1e-12))
-            m = float(v.max()) if v.size else 0.0
-            return self.comm.allreduce(m, op=MPI.MAX) / self.c
+            return self._adv_speed
         w = compat.constant_value(self.w)
         band = np.abs(self.phi.x.array) < w
         v = np.abs(self.phi.x.array - self.phi_n.x.array)[band] / dt
         m = float(v.max()) if v.size else 0.0
+        return self.comm.allreduce(m, op=MPI.MAX) / self.c
+
+    def _advection_speed(self, dt) -> float:
+        """The normal speed of the ψ_n = 1/2 contour in the transport part of the step, over the
+        cells it crosses: |mean of ψ - ψ_n| / (dt |∇ψ_n|) / c, ∇ψ_n the least-squares plane
+        through the cell's four nodes (collective). Node-wise over 0.05 < ψ_n < 0.95 the tails'
+        SUPG noise (1e-3 per step where |∇ψ| ~ 0.04) read ~1 c on a settling front (measured)."""
+        dm = compat.cell_dofs(self.L)[:compat.num_owned_cells(self.msh)]
+        if not hasattr(self, "_cell_xy"):
+            xy = self.L.tabulate_dof_coordinates()[:, :2][dm]
+            xc = xy - xy.mean(axis=1, keepdims=True)
+            self._cell_fit = np.linalg.solve(np.einsum("cki,ckj->cij", xc, xc), xc.transpose(0, 2, 1))
+            self._cell_xy = xy
+        f = self.psi_n.x.array[dm] - 0.5
+        cut = (f.min(axis=1) < 0.0) & (f.max(axis=1) >= 0.0)
+        m = 0.0
+        if cut.any():
+            g = np.einsum("cij,cj->ci", self._cell_fit[cut], f[cut] - f[cut].mean(axis=1, keepdims=True))
+            dpsi = (self.psi.x.array[dm[cut]] - self.psi_n.x.array[dm[cut]]).mean(axis=1)
+            m = float(np.max(np.abs(dpsi) / (dt * np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-12))))
         return self.comm.allreduce(m, op=MPI.MAX) / self.c
 
     def contact_points(self) -> np.ndarray:

@@ -85,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--cls-eps", type=float, default=0.5, help="ε of the compression, in cells along n")
     ap.add_argument("--cls-steps", type=int, default=1, help="compression steps per time step")
     ap.add_argument("--cls-dtau", type=float, default=0.5, help="compression pseudo-step, units 1/nz")
-    ap.add_argument("--cls-bed", type=float, default=0.2,
+    ap.add_argument("--cls-bed", type=float, default=0.0,
                     help="the compression fades out below this height (h_inf)")
     ap.add_argument("--reinit-every", type=int, default=5)
     ap.add_argument("--reinit-keep-contact", type=float, default=0.0,
@@ -324,7 +324,7 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                *PHYSICS)
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
-                "cls_dtau": 0.5, "cls_bed": 0.2, **{k: None for k in PHYSICS}}
+                "cls_dtau": 0.5, "cls_bed": 0.0, **{k: None for k in PHYSICS}}
 
 
 def make_case(a) -> FrontCase:
