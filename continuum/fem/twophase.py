@@ -38,8 +38,8 @@ light fluid lying under grains leave, ∇·u = -k (1 - H) there (the air escapin
 pores; the grains' volume is untouched).
 
 Conservative interface (``interface = "conservative"``, Olsson & Kreiss 2005, Olsson, Kreiss &
-Zahedi 2007): the transported field is the grain fraction ψ ∈ [0, 1] itself (Q1), H = ψ (clipped
-to [0, 1] in ρ and η only), advected in conservation form
+Zahedi 2007): the transported field is the grain fraction ψ ∈ [0, 1] (Q1), advected in
+conservation form
 
     ∂ψ/∂t + ∇·(ψ u) = 0,                                                          (2c)
 
@@ -57,11 +57,13 @@ round-off. Its steady state across a flat interface is ψ = 1/(1 + exp(-φ/ε))
 sqrt((n_x Δx)² + (n_z Δz)²), so that the profile spans the same number of cells whatever the
 interface's orientation (cells are 0.25 × 0.1 h∞ in the front). φ is then only geometry: the
 signed distance to the ψ = 1/2 contour (the same marching squares), recomputed after each step,
-for n, the slip zone and the contact points; it is never fed back into ψ.
+for n, the slip zone, the contact points and H(φ) in ρ and η (`grain_fraction`); it is never fed
+back into ψ. The grain volume the flow sees, ∫H(φ), differs from the conserved ∫ψ by the
+contour's curvature terms and by ψ shed into the light fluid beyond cls_band (`mist`); both
+are reported.
 
 Depth-averaged quantities of the simulation: column depth h(ξ) = ∫ H(φ) dz, flux
-q(ξ) = ∫ H(φ) u dz, lab-frame shape factor α(ξ) = h ∫H (u + c)² dz / (∫H (u + c) dz)² (H = ψ
-with the conservative interface).
+q(ξ) = ∫ H(φ) u dz, lab-frame shape factor α(ξ) = h ∫H (u + c)² dz / (∫H (u + c) dz)².
 """
 from __future__ import annotations
 
@@ -133,6 +135,8 @@ class TwoPhaseSettings:
     cls_dtau: float = 0.5        # Δτ of a compression step, in units of 1/nz
     cls_steps: int = 1           # compression steps after each flow step
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
+    cls_band: float = 0.5        # (C) acts within this distance of the ψ = 1/2 contour (h∞):
+                                 # ψ farther out (a mist shed by the nose) is only advected
 
     def __post_init__(self):
         for name in ("length_up", "length_down", "height", "dx_front", "dx_max", "refine_up",
@@ -159,6 +163,9 @@ class TwoPhaseSettings:
             raise ParameterError("interface", self.interface, "levelset or conservative")
         require_positive("cls_eps", self.cls_eps)
         require_positive("cls_dtau", self.cls_dtau)
+        if self.interface == "conservative" and not (self.cls_band >= self.phi_cap
+                                                      and math.isfinite(self.cls_band)):
+            raise ParameterError("cls_band", self.cls_band, f"[phi_cap = {self.phi_cap:g}, inf) h_inf")
         if not (self.cls_bed >= 0 and math.isfinite(self.cls_bed)):
             raise ParameterError("cls_bed", self.cls_bed, "[0, inf) h_inf")
         if self.interface == "conservative" and self.reinit_keep_contact > 0:
@@ -250,10 +257,12 @@ class TwoPhaseFront:
 
     # ------------------------------------------------------------ set-up
     def grain_fraction(self):
-        """H in ρ and η: H(φ) of the level set, or ψ clipped to [0, 1] (the conservative
-        interface; ψ itself, unclipped, is the conserved volume)."""
-        if self.conservative:
-            return ufl.max_value(ufl.min_value(self.psi, 1.0), 0.0)
+        """H in ρ and η: H(φ) of the signed distance φ, for either interface (with the
+        conservative one φ is the distance to the ψ = 1/2 contour, so ψ carries the mass and
+        H(φ) the interface's width). ρ and η weighted by ψ itself (clipped to [0, 1]) were tried:
+        the tanh profile's upper tail is heavy but, with η = ψ μ p₊/|γ̇| below tan θ p, cannot
+        hold its weight, and it slid over the Fr = 0.5 body at twice the grains' surface speed,
+        raising α there to 1.38 (measured)."""
         return heaviside(self.phi, self.w)
 
     def _facets(self):
@@ -429,6 +438,10 @@ class TwoPhaseFront:
         # grain volume and the band's largest interface speed
         dxq = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": 4})
         self.volume_form = compat.form((self.psi if self.conservative else self.H) * dxq)
+        self.flow_volume_form = compat.form(self.H * dxq)     # the grains the flow sees
+        if self.conservative:    # ψ in the light fluid farther than phi_cap from the interface
+            self.mist_form = compat.form(ufl.conditional(ufl.le(self.phi, -self.s.phi_cap + 1e-9),
+                                                         self.psi, 0.0) * dxq)
         if not self.conservative:      # dV/dδ of the volume correction
             self.band_form = compat.form(ufl.derivative(self.H, self.phi, compat.constant(msh, 1.0)) * dxq)
         u_flow = ufl.split(self.U)[0]
@@ -470,7 +483,7 @@ class TwoPhaseFront:
         self.cls_b = compat.create_vector(self.cls_L)
         self.cls_ksp = ksp_of(self.cls_A)
         self.cls_flux_form = compat.form(boundary(0.5 * (self.psi + self.psi_n)))
-        # (C): n from the signed distance (0 beyond phi_cap, where (C) then does nothing)
+        # (C): n from the signed distance (0 beyond cls_band, where (C) then does nothing)
         gphi = ufl.grad(self.phi)
         nh = gphi / ufl.sqrt(ufl.dot(gphi, gphi) + 1e-12)
         # the cell's extents: J = ∂x/∂X has one non-zero entry per row on the axis-aligned
@@ -517,6 +530,15 @@ class TwoPhaseFront:
         """Grain volume leaving Ω per unit time in the last conservative transport step,
         ∮ ψ̂ u·n (ψ̂ = (ψ + ψ_n)/2 out, the inflow value in)."""
         return self.comm.allreduce(fem.assemble_scalar(self.cls_flux_form), op=MPI.SUM)
+
+    def flow_volume(self) -> float:
+        """∫H(φ): the grain volume in ρ and η (= `volume` for the level set; collective)."""
+        return self.comm.allreduce(fem.assemble_scalar(self.flow_volume_form), op=MPI.SUM)
+
+    def mist(self) -> float:
+        """∫ψ over the light fluid farther than phi_cap from the ψ = 1/2 contour: grains the
+        interface has shed (collective)."""
+        return self.comm.allreduce(fem.assemble_scalar(self.mist_form), op=MPI.SUM)
 
     def psi_bounds(self) -> tuple:
         a = self.psi.x.array
@@ -629,7 +651,8 @@ class TwoPhaseFront:
         return {"steps": n, "rate": change, "converged": change < tol, "last": rep}
 
     def signed_distance(self, f: np.ndarray) -> np.ndarray:
-        """The signed distance (sign of f, truncated at ±phi_cap) to the zero contour of the
+        """The signed distance (sign of f, truncated at ±phi_cap, ±cls_band for the conservative
+        interface) to the zero contour of the
         Q1 nodal field f (local array; collective)."""
         L = self.L
         dm = compat.cell_dofs(L)
@@ -643,7 +666,8 @@ class TwoPhaseFront:
         # a narrow-band distance: truncated at ±phi_cap (≫ the band half-width w), so that the
         # inflow values and the far field agree (an untruncated -36 next to the inflow's value
         # made SUPG overshoot above zero at the outlet: spurious grains, measured)
-        return np.sign(f) * np.minimum(dist, self.s.phi_cap)
+        cap = self.s.cls_band if self.conservative else self.s.phi_cap
+        return np.sign(f) * np.minimum(dist, cap)
 
     def reinitialise(self):
         """φ ← signed distance to its zero contour (sign kept); with the conservative interface,
@@ -757,7 +781,8 @@ class TwoPhaseFront:
             self.advect(dt)
             self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
             self._adv_speed = self._advection_speed(dt)
-            self.reinitialise()          # n of (C) at the advected interface
+            # n of (C) from the distance at the start of the step: the contour has moved by
+            # |u| dt ≲ 0.03 h∞, the profile spans ~0.2 (a second distance per step cost 9%)
             self.compress()
             self.reinitialise()          # the geometry of the next step
             return report
@@ -888,10 +913,8 @@ class TwoPhaseFront:
         s = self.s
         uu = self.probe(self.U.sub(0).collapse())
         nx, nzg = len(self.col_x), len(self.col_z)
-        if self.conservative:
-            Hs = np.clip(self.probe(self.psi), 0.0, 1.0).reshape(nx, nzg)
-        else:
-            Hs = heaviside_np(self.probe(self.phi), s.ls_width / s.nz).reshape(nx, nzg)
+        # the flow's grains H(φ) (either interface; `grain_fraction`)
+        Hs = heaviside_np(self.probe(self.phi), s.ls_width / s.nz).reshape(nx, nzg)
         ux = uu[:, 0].reshape(nx, nzg)
         w = self.col_w[None, :]
         h = (Hs * w).sum(axis=1)
@@ -902,4 +925,7 @@ class TwoPhaseFront:
         with np.errstate(divide="ignore", invalid="ignore"):
             alpha = np.where(m1 > 0, h * m2 / m1**2, np.nan)
             umean = np.where(h > 0, m1 / h, np.nan)
-        return {"xi": self.col_x, "h": h, "q": q, "alpha": alpha, "u_mean": umean}
+        out = {"xi": self.col_x, "h": h, "q": q, "alpha": alpha, "u_mean": umean}
+        if self.conservative:   # the conserved column volume ∫ψ dz (with the shed mist)
+            out["h_psi"] = (self.probe(self.psi).reshape(nx, nzg) * w).sum(axis=1)
+        return out

@@ -85,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--cls-eps", type=float, default=0.5, help="ε of the compression, in cells along n")
     ap.add_argument("--cls-steps", type=int, default=1, help="compression steps per time step")
     ap.add_argument("--cls-dtau", type=float, default=0.5, help="compression pseudo-step, units 1/nz")
+    ap.add_argument("--cls-band", type=float, default=0.5,
+                    help="the compression acts within this distance of the interface (h_inf)")
     ap.add_argument("--cls-bed", type=float, default=0.0,
                     help="the compression fades out below this height (h_inf)")
     ap.add_argument("--reinit-every", type=int, default=5)
@@ -160,7 +162,7 @@ def main(argv=None) -> int:
                          reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
                          eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
                          cls_eps=a.cls_eps, cls_steps=a.cls_steps, cls_dtau=a.cls_dtau,
-                         cls_bed=a.cls_bed)
+                         cls_bed=a.cls_bed, cls_band=a.cls_band)
     tp = TwoPhaseFront(case, s, comm=comm,
                        options=SolverOptions(max_it=40, rtol=a.newton_rtol, lag=a.lag))
     tp.initial_state()
@@ -246,6 +248,8 @@ def main(argv=None) -> int:
                    "wall": time.perf_counter() - t0}
             if tp.conservative:
                 row["psi_min"], row["psi_max"] = tp.psi_bounds()
+                row["mist"] = tp.mist()
+                row["flow_volume_defect"] = tp.flow_volume() / tp.volume() - 1.0
             hist.append(row)
             if rank0:
                 print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
@@ -321,10 +325,10 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
                "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
                "newton_rtol", "lag", "interface", "cls_eps", "cls_steps", "cls_dtau", "cls_bed",
-               *PHYSICS)
+               "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
-                "cls_dtau": 0.5, "cls_bed": 0.0, **{k: None for k in PHYSICS}}
+                "cls_dtau": 0.5, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
 def make_case(a) -> FrontCase:
