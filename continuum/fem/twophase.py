@@ -909,7 +909,7 @@ class TwoPhaseFront:
 
     # ------------------------------------------------------------ columns
     def columns(self) -> dict:
-        """h, q (front frame), α (lab frame), mean u per column, and the top of the grains."""
+        """h, q (front frame), α (lab frame), mean u per column."""
         s = self.s
         uu = self.probe(self.U.sub(0).collapse())
         nx, nzg = len(self.col_x), len(self.col_z)
@@ -926,6 +926,11 @@ class TwoPhaseFront:
             alpha = np.where(m1 > 0, h * m2 / m1**2, np.nan)
             umean = np.where(h > 0, m1 / h, np.nan)
         out = {"xi": self.col_x, "h": h, "q": q, "alpha": alpha, "u_mean": umean}
-        if self.conservative:   # the conserved column volume ∫ψ dz (with the shed mist)
-            out["h_psi"] = (self.probe(self.psi).reshape(nx, nzg) * w).sum(axis=1)
+        if self.conservative:
+            # h and q of the conserved ψ (what the transport balances: its column flux is the
+            # steady-state check); α and ū of the flow's grains H(φ) (ψ's tanh tails add the
+            # light fluid's speed: +0.01 in the body, +0.06 at H = 0.4 at Fr = 0.5; measured).
+            # The H(φ)-weighted q was 0.004 below ψ's there, which is uniform to 3e-4
+            P = self.probe(self.psi).reshape(nx, nzg)
+            out.update(h_flow=h, h=(P * w).sum(axis=1), q=(P * ux * w).sum(axis=1))
         return out
