@@ -239,13 +239,13 @@ def test_compression_converges_at_second_order_to_the_tanh_profile_conserving_vo
     from continuum.physics.twophase import cls_profile
     case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
     s = TwoPhaseSettings(length_down=1.0, dx_front=0.5, nz=nz, bed_refine=1, interface="conservative",
-                         cls_dtau=2.0, cls_eps=0.05 * nz, cls_bed=0.0)
+                         cls_eps=0.05 * nz, cls_bed=0.0)
     tp = TwoPhaseFront(case, s, layer=True)
     tp.phi.interpolate(lambda x: np.clip(1.0 - x[1], -0.5, 0.5))
     z = tp.L.tabulate_dof_coordinates()[:, 1]
     tp.psi.x.array[:] = np.clip(0.5 + (1.0 - z) / 0.4, 0.0, 1.0)
     v0 = tp.volume()
-    tp.compress(300)
+    tp.compress(300, dtau=2.0 / nz)
     assert abs(tp.volume() - v0) < 1e-13
     z0 = optimize.brentq(lambda z0: integrate.quad(lambda zz: float(cls_profile(z0 - zz, 0.05)), 0.0, 1.5,
                                                    points=[z0], epsabs=1e-14)[0] - v0, 0.9, 1.1, xtol=1e-14)
@@ -268,7 +268,9 @@ def test_conservative_interface_keeps_the_grain_volume_to_round_off():
     assert len(cps) == 1 and 2.7 < cps[0] < 3.3
     assert np.all(pb[xb < cps[0]] > 0)
     lo, hi = tp.psi_bounds()
-    assert -0.1 < lo <= 0.0 and 1.0 <= hi < 1.1          # measured -0.05, 1.001
+    # the CG transport's wiggles: measured -0.114, 1.001 (with (C) at Δτ = dt; -0.05 with a
+    # fixed Δτ = 0.05 that sharpened the first, short steps ten times more)
+    assert -0.15 < lo <= 0.0 and 1.0 <= hi < 1.1
 
 
 @pytest.mark.parametrize("nz, z0, rel", [(10, 1.0, 0.08), (10, 1.03, 0.15), (40, 1.0075, 0.012)])
@@ -286,7 +288,7 @@ def test_conservative_interface_speed_is_the_contour_displacement_rate(nz, z0, r
     tp.psi_n.x.array[:] = cls_profile(z0 - z, 0.05)
     tp.psi.x.array[:] = cls_profile(z0 + delta - z, 0.05)
     tp.c = 1.0                  # the lab-frame layer has c = 0; the speed is in units of c
-    assert tp._advection_speed(dt) == pytest.approx(delta / dt, rel=rel)
+    assert tp._contour_speed(dt) == pytest.approx(delta / dt, rel=rel)
 
 
 def test_conservative_interface_settings_are_checked():

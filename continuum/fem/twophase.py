@@ -132,7 +132,7 @@ class TwoPhaseSettings:
     interface: str = "levelset"  # "conservative": the grain fraction ψ transported in
                                  # conservation form and sharpened by (C) (module docstring)
     cls_eps: float = 0.5         # ε of (C) in cells along the normal
-    cls_dtau: float = 0.5        # Δτ of a compression step, in units of 1/nz
+    cls_rate: float = 1.0        # pseudo-time of (C) per unit time: Δτ = cls_rate dt per step
     cls_steps: int = 1           # compression steps after each flow step
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
     cls_band: float = 0.5        # (C) acts within this distance of the ψ = 1/2 contour (h∞):
@@ -162,7 +162,7 @@ class TwoPhaseSettings:
         if self.interface not in ("levelset", "conservative"):
             raise ParameterError("interface", self.interface, "levelset or conservative")
         require_positive("cls_eps", self.cls_eps)
-        require_positive("cls_dtau", self.cls_dtau)
+        require_positive("cls_rate", self.cls_rate)
         if self.interface == "conservative" and not (self.cls_band >= self.phi_cap
                                                       and math.isfinite(self.cls_band)):
             raise ParameterError("cls_band", self.cls_band, f"[phi_cap = {self.phi_cap:g}, inf) h_inf")
@@ -491,7 +491,7 @@ class TwoPhaseFront:
         J = ufl.Jacobian(msh)
         hx, hz = abs(J[0, 0]) + abs(J[0, 1]), abs(J[1, 0]) + abs(J[1, 1])
         eps = s.cls_eps * ufl.sqrt((nh[0] * hx) ** 2 + (nh[1] * hz) ** 2)
-        self.dtau = compat.constant(msh, s.cls_dtau / s.nz)
+        self.dtau = compat.constant(msh, 0.5 / s.nz)
         pk = self.psi
         # backward Euler, ψ(1 - ψ) ≈ ψ^{k+1}(1 - ψ^k) (explicit compression with Crank–Nicolson
         # diffusion converges the same on the flat layer; the implicit form is the robust one)
@@ -521,8 +521,11 @@ class TwoPhaseFront:
         ksp.solve(b, compat.petsc_vec(target))
         target.x.scatter_forward()
 
-    def compress(self, steps: int | None = None):
-        """``steps`` pseudo-time steps of (C) (n from the current φ); conservative."""
+    def compress(self, steps: int | None = None, dtau: float | None = None):
+        """``steps`` pseudo-time steps Δτ = ``dtau`` of (C) (n from the current φ; by default
+        cls_steps and the last Δτ); conservative."""
+        if dtau is not None:
+            self.dtau.value = dtau
         for _ in range(self.s.cls_steps if steps is None else steps):
             self._solve_into(self.cmp_A, self.cmp_b, self.cmp_a, self.cmp_L, self.cmp_ksp, self.psi)
 
@@ -608,7 +611,7 @@ class TwoPhaseFront:
             # steps left the contact point moving at 12 c in the first step at Fr = 0.5: measured)
             self.psi.x.array[:] = cls_profile(self.phi.x.array, self.eps0)
             for _ in range(10):      # n follows the compressed contour
-                self.compress(20)
+                self.compress(20, dtau=0.5 / self.s.nz)
                 self.reinitialise()
             self.psi_n.x.array[:] = self.psi.x.array
         self.phi_n.x.array[:] = self.phi.x.array
@@ -780,10 +783,12 @@ class TwoPhaseFront:
             self.phi_n.x.array[:] = self.phi.x.array
             self.advect(dt)
             self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
-            self._adv_speed = self._advection_speed(dt)
             # n of (C) from the distance at the start of the step: the contour has moved by
-            # |u| dt ≲ 0.03 h∞, the profile spans ~0.2 (a second distance per step cost 9%)
-            self.compress()
+            # |u| dt ≲ 0.03 h∞, the profile spans ~0.2 (a second distance per step cost 9%).
+            # Δτ ∝ dt: (C) is a rate, so that a short step (landing on a snapshot time) is not
+            # sharpened as much as a long one, and a steady state is steady step by step
+            self.compress(dtau=self.s.cls_rate * dt)
+            self._speed = self._contour_speed(dt)
             self.reinitialise()          # the geometry of the next step
             return report
         flux_old = self.boundary_flux()
@@ -811,22 +816,22 @@ class TwoPhaseFront:
 
     def interface_speed(self, dt) -> float:
         """max over nodes with |φ| < w of |φ - φ_n|/dt / c: the normal speed of the interface.
-        Conservative interface: the transport's part of the step, |ψ_adv - ψ_n| / (dt |∇ψ_n|)
-        / c on the ψ_n = 1/2 contour (`_advection_speed`, ≈ |u·n|/c): the
-        compression's change of ψ does not scale with dt (divided by the short steps that land
-        on snapshot times it read 7 c), and the distance φ jumps where a diffuse patch crosses
-        ψ = 1/2 and its contour appears (11 c at Fr = 0.5 that was no motion; measured)."""
+        Conservative interface: |ψ - ψ_n| / (dt |∇ψ_n|) / c on the ψ_n = 1/2 contour
+        (`_contour_speed`). Not on the nodes of the distance φ, which jumps where a diffuse
+        patch crosses ψ = 1/2 and its contour appears (11 c at Fr = 0.5 that was no motion);
+        not the transport's part alone, which (C) undoes each step and which reads 0.16 c on
+        a front stationary to 5e-4 (measured)."""
         if self.conservative:
-            return self._adv_speed
+            return self._speed
         w = compat.constant_value(self.w)
         band = np.abs(self.phi.x.array) < w
         v = np.abs(self.phi.x.array - self.phi_n.x.array)[band] / dt
         m = float(v.max()) if v.size else 0.0
         return self.comm.allreduce(m, op=MPI.MAX) / self.c
 
-    def _advection_speed(self, dt) -> float:
-        """The normal speed of the ψ_n = 1/2 contour in the transport part of the step, over the
-        cells it crosses: |mean of ψ - ψ_n| / (dt |∇ψ_n|) / c, ∇ψ_n the least-squares plane
+    def _contour_speed(self, dt) -> float:
+        """The normal speed of the ψ_n = 1/2 contour over the step, on the cells it crosses:
+        |mean of ψ - ψ_n| / (dt |∇ψ_n|) / c, ∇ψ_n the least-squares plane
         through the cell's four nodes (collective). Node-wise over 0.05 < ψ_n < 0.95 the tails'
         SUPG noise (1e-3 per step where |∇ψ| ~ 0.04) read ~1 c on a settling front (measured)."""
         dm = compat.cell_dofs(self.L)[:compat.num_owned_cells(self.msh)]

@@ -84,7 +84,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "fraction ψ in conservation form, sharpened (Olsson-Kreiss)")
     ap.add_argument("--cls-eps", type=float, default=0.5, help="ε of the compression, in cells along n")
     ap.add_argument("--cls-steps", type=int, default=1, help="compression steps per time step")
-    ap.add_argument("--cls-dtau", type=float, default=0.5, help="compression pseudo-step, units 1/nz")
+    ap.add_argument("--cls-rate", type=float, default=1.0,
+                    help="compression pseudo-time per unit time (pseudo-step = rate x dt)")
     ap.add_argument("--cls-band", type=float, default=0.5,
                     help="the compression acts within this distance of the interface (h_inf)")
     ap.add_argument("--cls-bed", type=float, default=0.0,
@@ -161,7 +162,7 @@ def main(argv=None) -> int:
                          volume_correction=a.volume_correction,
                          reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
                          eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
-                         cls_eps=a.cls_eps, cls_steps=a.cls_steps, cls_dtau=a.cls_dtau,
+                         cls_eps=a.cls_eps, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                          cls_bed=a.cls_bed, cls_band=a.cls_band)
     tp = TwoPhaseFront(case, s, comm=comm,
                        options=SolverOptions(max_it=40, rtol=a.newton_rtol, lag=a.lag))
@@ -324,11 +325,11 @@ PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
                "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
-               "newton_rtol", "lag", "interface", "cls_eps", "cls_steps", "cls_dtau", "cls_bed",
+               "newton_rtol", "lag", "interface", "cls_eps", "cls_steps", "cls_rate", "cls_bed",
                "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
-                "cls_dtau": 0.5, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
+                "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
 def make_case(a) -> FrontCase:
