@@ -294,6 +294,11 @@ def main(argv=None) -> int:
         "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
         "wall_time_s": time.perf_counter() - t0,
         "theory_H_at_inflow": h_inflow,
+        # the criterion's max |q| over the wet columns, and where the nose is left out
+        "column_flux": {"max_abs": float(np.abs(col["q"][wet]).max()),
+                        "spread_H_gt_0.1": float(np.ptp(col["q"][col["h"] > 0.1])),
+                        "mean_H_gt_0.1": float(np.mean(col["q"][col["h"] > 0.1])),
+                        "criterion": 1e-3 * tp.c},
     }
     if rank0:
         with open(os.path.join(a.out, "summary.json"), "w") as f:
