@@ -13,9 +13,12 @@ Two Newton settings are timed (`--solvers`): "exact" (a new MUMPS LU every itera
 tolerance 1e-10, the setting before session 7) and "fast" (the default of the validation
 script: relative tolerance 1e-6, a new LU every 5 iterations and GMRES on the last one in
 between, `SolverOptions.lag`); the ratio of their times per unit time is printed.
+`--interfaces levelset,conservative` times the two interfaces (the conservative one adds a
+transport and a compression solve and one distance per step, and drops the volume correction).
+Every (solver, interface) pair is timed; ratios are against the first.
 
 Run:  python bench/bench_twophase.py [--repeat 3] [--steps 40] [--warm 20] [--slip-zone 0.0625]
-          [--solvers exact,fast]
+          [--solvers exact,fast] [--interfaces levelset]
 """
 import argparse
 import statistics
@@ -32,12 +35,12 @@ from continuum.front_case import FrontCase
 SOLVERS = {"exact": dict(rtol=1e-10, lag=1), "fast": dict(rtol=1e-6, lag=5)}
 
 
-def one_run(a, comm, solver):
+def one_run(a, comm, solver, interface="levelset"):
     t0 = time.perf_counter()
     case = FrontCase(froude=a.froude, eps_gamma=1e-3, delta_p=1e-3)
     # the defaults of validation/front_twophase.py (27 648 DOFs at dx 0.25, nz 10)
     s = TwoPhaseSettings(length_up=40.0, length_down=25.0, dx_front=a.dx, nz=a.nz, dx_max=1.5,
-                         slip_zone=a.slip_zone)
+                         slip_zone=a.slip_zone, interface=interface)
     tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40, **SOLVERS[solver]))
     tp.initial_state()
     setup = time.perf_counter() - t0
@@ -80,36 +83,43 @@ def main():
     ap.add_argument("--nz", type=int, default=10)
     ap.add_argument("--slip-zone", type=float, default=0.0625)
     ap.add_argument("--solvers", default="exact,fast")
+    ap.add_argument("--interfaces", default="levelset")
     a = ap.parse_args()
     comm = MPI.COMM_WORLD
-    names = a.solvers.split(",")
-    bad = [n for n in names if n not in SOLVERS]
+    solvers, ifaces = a.solvers.split(","), a.interfaces.split(",")
+    bad = [n for n in solvers if n not in SOLVERS]
     if bad:
         raise SystemExit(f"bench_twophase: error: solvers = {bad[0]}: valid are {sorted(SOLVERS)}")
+    bad = [n for n in ifaces if n not in ("levelset", "conservative")]
+    if bad:
+        raise SystemExit(f"bench_twophase: error: interfaces = {bad[0]}: valid are levelset, conservative")
+    names = [(s, i) for s in solvers for i in ifaces]
     # interleaved repeats, so that a slow spell of the machine hits every setting alike
     runs = {n: [] for n in names}
     for _ in range(a.repeat):
         for n in names:
-            runs[n].append(one_run(a, comm, n))
+            runs[n].append(one_run(a, comm, *n))
     per_unit = {}
     for n in names:
         per_unit[n] = report(a, comm, n, runs[n])
     if comm.rank == 0 and len(names) > 1:
         for n in names[1:]:
-            print(f"time per unit time, {names[0]} / {n}: {per_unit[names[0]] / per_unit[n]:.2f}")
+            print(f"time per unit time, {'/'.join(names[0])} over {'/'.join(n)}: "
+                  f"{per_unit[names[0]] / per_unit[n]:.2f}")
 
 
-def report(a, comm, name, runs):
+def report(a, comm, key, runs):
+    name, iface = key
     med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
     if comm.rank == 0:
         print(f"two-phase front, Fr = {a.froude:g}, dx {a.dx:g}, nz {a.nz}, {comm.size} rank(s), "
-              f"Newton '{name}' {SOLVERS[name]}, median of {a.repeat} ({a.steps} steps after "
+              f"Newton '{name}' {SOLVERS[name]}, interface {iface}, median of {a.repeat} ({a.steps} steps after "
               f"{a.warm}):")
         print(f"  DOFs {med['dofs']:.0f}, set-up {med['setup']:.1f} s, {med['per_step']:.3f} s per step, "
               f"{med['per_unit_time']:.1f} s per unit time h_inf/sqrt(g h_inf), "
               f"{med['newton_per_step']:.2f} Newton iterations per step")
         print(f"  of a step: Jacobian assembly {med['jacobian']:.0%}, residual assembly {med['residual']:.0%}, "
-              f"linear solves {med['linear']:.0%}, level set and diagnostics {med['other']:.0%}")
+              f"linear solves {med['linear']:.0%}, interface and diagnostics {med['other']:.0%}")
         spread = np.ptp([r["per_step"] for r in runs]) / med["per_step"]
         print(f"  spread of the per-step time over the repeats: {spread:.0%}")
     return med["per_unit_time"]
