@@ -468,16 +468,15 @@ class TwoPhaseFront:
         # test functions' sum (1) gives the latter exactly (|u·n| and tanh are not polynomials)
         ds = ufl.Measure("ds", domain=msh, subdomain_data=self.ft, metadata={"quadrature_degree": 6})
 
-        def boundary(mid):
-            return sum((un_out * mid + un_in * inflow_value.get(tag, zero)) * ds(tag)
+        def boundary(mid, chi=1.0):
+            return sum((un_out * mid + un_in * inflow_value.get(tag, zero)) * chi * ds(tag)
                        for tag in self.tags.values())
 
         mid = 0.5 * (psi + self.psi_n)
         R = (psi - self.psi_n) / dt + ufl.dot(u, ufl.grad(mid)) + mid * ufl.div(u)
         a_all = (((psi - self.psi_n) / dt) * chi - mid * ufl.dot(u, ufl.grad(chi))
                  + tau * R * ufl.dot(u, ufl.grad(chi))) * dx
-        a_all += sum((un_out * mid + un_in * inflow_value.get(tag, zero)) * chi * ds(tag)
-                     for tag in self.tags.values())
+        a_all += boundary(mid, chi)
         self.cls_a, self.cls_L = compat.form(ufl.lhs(a_all)), compat.form(ufl.rhs(a_all))
         self.cls_A = compat.create_matrix(self.cls_a)
         self.cls_b = compat.create_vector(self.cls_L)
@@ -494,7 +493,7 @@ class TwoPhaseFront:
         self.dtau = compat.constant(msh, 0.5 / s.nz)
         pk = self.psi
         # backward Euler, ψ(1 - ψ) ≈ ψ^{k+1}(1 - ψ^k) (explicit compression with Crank–Nicolson
-        # diffusion converges the same on the flat layer; the implicit form is the robust one)
+        # diffusion converges the same on the flat layer; the implicit form is the robust one),
         # optionally faded out near the bed (ω = min(z/cls_bed, 1); ω F keeps (C) conservative).
         # At Fr = 0.5 the nose below cls_bed = 0.2 then stays diffuse, |∇ψ| small there, and the
         # run stopped at t = 13.7 on an interface "speed" of 8.6 c; with (C) everywhere it runs
