@@ -652,15 +652,18 @@ class TwoPhaseFront:
             dt = min(dt * growth, dt_max)
         return {"steps": n, "rate": change, "converged": change < tol, "last": rep}
 
+    def _q1_geometry(self):
+        """(node coordinates (N, 2), the owned cells' node indices (M, 4)) of the level-set space
+        (cached: the mesh is fixed, and the conservative interface needs them every step)."""
+        if not hasattr(self, "_q1_geom"):
+            cells = compat.cell_dofs(self.L)[:compat.num_owned_cells(self.msh)]
+            self._q1_geom = (self.L.tabulate_dof_coordinates()[:, :2], cells)
+        return self._q1_geom
+
     def signed_distance(self, f: np.ndarray) -> np.ndarray:
         """The signed distance (sign of f, truncated at ±phi_cap, ±cls_band for the conservative
-        interface) to the zero contour of the
-        Q1 nodal field f (local array; collective)."""
-        L = self.L
-        dm = compat.cell_dofs(L)
-        n_owned = compat.num_owned_cells(self.msh)
-        xyz = L.tabulate_dof_coordinates()[:, :2]
-        cells = dm[:n_owned]
+        interface) to the zero contour of the Q1 nodal field f (local array; collective)."""
+        xyz, cells = self._q1_geometry()
         segs = zero_contour(xyz[cells], f[cells])
         allsegs = np.concatenate([sg for sg in self.comm.allgather(segs) if len(sg)] or [np.zeros((0, 2, 2))])
         dist = distance_to_segments(xyz, allsegs)
@@ -678,7 +681,7 @@ class TwoPhaseFront:
             self.phi.x.array[:] = self.signed_distance(self.psi.x.array - 0.5)
             self.phi.x.scatter_forward()
             return
-        xyz = self.L.tabulate_dof_coordinates()[:, :2]
+        xyz = self._q1_geometry()[0]
         new = self.signed_distance(self.phi.x.array)
         r = self.s.reinit_keep_contact
         if r > 0:
@@ -721,18 +724,7 @@ class TwoPhaseFront:
             self.psi_n.x.array[:] = self.psi.x.array
             self._solve_into(self.cls_A, self.cls_b, self.cls_a, self.cls_L, self.cls_ksp, self.psi)
             return
-        A, b = self.ls_A, self.ls_b
-        A.zeroEntries()
-        compat.assemble_matrix(A, self.ls_a, [])
-        A.assemble()
-        with b.localForm() as bl:
-            bl.set(0.0)
-        compat.assemble_vector(b, self.ls_L)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        self.ls_ksp.setOperators(A)
-        x = compat.petsc_vec(self.phi)
-        self.ls_ksp.solve(b, x)
-        self.phi.x.scatter_forward()
+        self._solve_into(self.ls_A, self.ls_b, self.ls_a, self.ls_L, self.ls_ksp, self.phi)
 
     def step(self, dt, dt_prev=None, scheme="bdf2"):
         """One step: flow with φ^n, then φ with u^{n+1}; returns the Newton report. On a
@@ -833,12 +825,10 @@ class TwoPhaseFront:
         |mean of ψ - ψ_n| / (dt |∇ψ_n|) / c, ∇ψ_n the least-squares plane
         through the cell's four nodes (collective). Node-wise over 0.05 < ψ_n < 0.95 the tails'
         SUPG noise (1e-3 per step where |∇ψ| ~ 0.04) read ~1 c on a settling front (measured)."""
-        dm = compat.cell_dofs(self.L)[:compat.num_owned_cells(self.msh)]
-        if not hasattr(self, "_cell_xy"):
-            xy = self.L.tabulate_dof_coordinates()[:, :2][dm]
-            xc = xy - xy.mean(axis=1, keepdims=True)
+        xyz, dm = self._q1_geometry()
+        if not hasattr(self, "_cell_fit"):
+            xc = xyz[dm] - xyz[dm].mean(axis=1, keepdims=True)
             self._cell_fit = np.linalg.solve(np.einsum("cki,ckj->cij", xc, xc), xc.transpose(0, 2, 1))
-            self._cell_xy = xy
         f = self.psi_n.x.array[dm] - 0.5
         cut = (f.min(axis=1) < 0.0) & (f.max(axis=1) >= 0.0)
         m = 0.0
