@@ -614,3 +614,27 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
         lines = [ln for ln in p.stderr.strip().splitlines() if "error" in ln]
         assert p.returncode == 2 and "Traceback" not in p.stderr
         assert len(lines) == 1 and word in lines[0], p.stderr
+
+
+def test_conservative_column_budget_closes_and_its_flux_is_the_column_mean():
+    # the step's equations tested with χ_i (1 up to ξ_i, falling to 0 over column i): storage +
+    # boundary + advective + SUPG + compression = 0 per column to round-off (measured 1.6e-14), and
+    # the advective piece is (1/Δξ) ∫ over the column of ψ̂ u_ξ, checked by an independent
+    # quadrature (cell integrals of a DG0 test function, grouped by column)
+    import ufl
+    from dolfinx import fem
+    from continuum.fem import compat
+    tp, _, _ = _front(0.0, t_end=0.3, slip_zone=0.125, slip_friction=0.0, interface="conservative")
+    b = tp.column_budget()
+    scale = max(np.abs(b[k]).max() for k in ("storage", "advective", "boundary"))
+    assert scale > 1e-2                     # the transient's fluxes are not small
+    assert np.abs(b["closure"]).max() < 1e-12 * max(scale, 1.0)
+    assert np.abs(b["compression"]).max() > 1e-4     # (C) carries grains across columns
+    D0 = compat.discontinuous_space(tp.msh, 0)
+    v0 = ufl.TestFunction(D0)
+    mid = 0.5 * (tp.psi_t + tp.psi_n)
+    cells = fem.assemble_vector(compat.form(mid * tp.u_ls[0] * v0 * ufl.dx(metadata={"quadrature_degree": 4})))
+    xc = compat.discontinuous_space(tp.msh, 0).tabulate_dof_coordinates()[:, 0]
+    col = np.searchsorted(tp.xs, xc) - 1
+    per_col = np.bincount(col, weights=cells.array, minlength=len(tp.xs) - 1) / np.diff(tp.xs)
+    assert np.abs(per_col - b["advective"]).max() < 1e-12

@@ -482,6 +482,17 @@ class TwoPhaseFront:
         self.cls_b = compat.create_vector(self.cls_L)
         self.cls_ksp = ksp_of(self.cls_A)
         self.cls_flux_form = compat.form(boundary(0.5 * (self.psi + self.psi_n)))
+        # the column budget (`column_budget`): the step's equations tested with Q1 functions,
+        # piece by piece, on the transport's own result ψ_t
+        self.psi_t, self.psi_k = fem.Function(L), fem.Function(L)
+        mid_t = 0.5 * (self.psi_t + self.psi_n)
+        R_t = (self.psi_t - self.psi_n) / dt + ufl.dot(u, ufl.grad(mid_t)) + mid_t * ufl.div(u)
+        self.budget_forms = {
+            "storage": compat.form((self.psi - self.psi_n) / dt * chi * dx),
+            "advective": compat.form(-mid_t * ufl.dot(u, ufl.grad(chi)) * dx),
+            "supg": compat.form(tau * R_t * ufl.dot(u, ufl.grad(chi)) * dx),
+            "boundary": compat.form(boundary(mid_t, chi)),
+        }
         # (C): n from the signed distance (0 beyond cls_band, where (C) then does nothing)
         gphi = ufl.grad(self.phi)
         nh = gphi / ufl.sqrt(ufl.dot(gphi, gphi) + 1e-12)
@@ -503,6 +514,13 @@ class TwoPhaseFront:
         c = (psi * chi / self.dtau - omega * psi * (1.0 - pk) * ufl.dot(nh, ufl.grad(chi))
              + omega * eps * ufl.dot(ufl.grad(psi), nh) * ufl.dot(nh, ufl.grad(chi))) * dx
         self.cmp_L = compat.form(pk * chi / self.dtau * dx)
+        # the compression's flux F = ω ψ^{k+1}(1 - ψ^k) n - ω ε (∇ψ^{k+1}·n) n tested, -∫F·∇χ
+        # (after a solve: ψ = ψ^{k+1}, psi_k = ψ^k), times Δτ and summed over the step's
+        # compression steps (`column_budget`)
+        self.cmp_flux_form = compat.form(
+            (-omega * self.psi * (1.0 - self.psi_k) * ufl.dot(nh, ufl.grad(chi))
+             + omega * eps * ufl.dot(ufl.grad(self.psi), nh) * ufl.dot(nh, ufl.grad(chi))) * dx)
+        self._cmp_acc = None
         self.cmp_a = compat.form(c)
         self.cmp_A = compat.create_matrix(self.cmp_a)
         self.cmp_b = compat.create_vector(self.cmp_L)
@@ -526,7 +544,56 @@ class TwoPhaseFront:
         if dtau is not None:
             self.dtau.value = dtau
         for _ in range(self.s.cls_steps if steps is None else steps):
+            if self._cmp_acc is not None:
+                self.psi_k.x.array[:] = self.psi.x.array
             self._solve_into(self.cmp_A, self.cmp_b, self.cmp_a, self.cmp_L, self.cmp_ksp, self.psi)
+            if self._cmp_acc is not None:
+                self._cmp_acc += compat.constant_value(self.dtau) * self._owned_residual(self.cmp_flux_form)
+
+    def _owned_residual(self, form) -> np.ndarray:
+        """The owned entries of the assembled linear form (ghost contributions added)."""
+        if not hasattr(self, "_res_vec"):
+            self._res_vec = compat.create_vector(form)
+        b = self._res_vec
+        with b.localForm() as bl:
+            bl.set(0.0)
+        compat.assemble_vector(b, form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return b.array.copy()
+
+    @property
+    def budget_ready(self) -> bool:
+        """Whether `column_budget` has a step to account for (conservative interface)."""
+        return getattr(self, "_cmp_acc", None) is not None
+
+    def column_budget(self) -> dict:
+        """The last step's discrete grain balance across each cell column (conservative
+        interface; collective). χ_i = 1 on the Q1 nodes with ξ ≤ ξ_i, 0 beyond (it falls
+        linearly over column i, between ξ_i and ξ_{i+1}), is a Q1 test function, and the step's
+        equations tested with it read, exactly,
+
+            ∫χ_i (ψ - ψ_n)/dt + B_i + Q_adv,i + Q_supg,i + Q_cmp,i = 0,
+
+        Q_adv,i = (1/Δξ_i) ∫_{column i} ψ̂ u_ξ (the grains' flux, averaged over the column),
+        Q_supg,i = -(1/Δξ_i) ∫ τ R u_ξ, Q_cmp,i = (Δτ/dt)(1/Δξ_i) Σ_k ∫ F_ξ (the compression's
+        flux), B_i the boundary fluxes (the inflow, and the top and bed where χ_i ≠ 0). So at a
+        steady state Q_adv,i + B_i, the grains' flux relative to the inflow's, is uniform only
+        as far as SUPG and the compression carry none: the issue's column-flux check, exact and
+        split. Arrays per column (``xi``: the column midpoints), ``closure`` the sum."""
+        if not self.budget_ready:
+            raise RuntimeError("column_budget needs a step of the conservative interface")
+        i, _, n_own = self._node_grid()
+        nx = len(self.xs)
+        dt = compat.constant_value(self.dt_c)
+        pieces = {k: self._owned_residual(f) for k, f in self.budget_forms.items()}
+        pieces["compression"] = self._cmp_acc / dt
+        out = {"xi": 0.5 * (self.xs[1:] + self.xs[:-1])}
+        for k, v in pieces.items():
+            tot = self.comm.allreduce(np.bincount(i[:n_own], weights=v, minlength=nx), op=MPI.SUM)
+            out[k] = np.cumsum(tot)[:-1]
+        out["closure"] = sum(out[k] for k in pieces)
+        out["flux"] = out["advective"] + out["boundary"]
+        return out
 
     def transport_flux(self) -> float:
         """Grain volume leaving Ω per unit time in the last conservative transport step,
@@ -723,6 +790,8 @@ class TwoPhaseFront:
         if self.conservative:
             self.psi_n.x.array[:] = self.psi.x.array
             self._solve_into(self.cls_A, self.cls_b, self.cls_a, self.cls_L, self.cls_ksp, self.psi)
+            self.psi_t.x.array[:] = self.psi.x.array
+            self._cmp_acc = np.zeros(self.L.dofmap.index_map.size_local)
             return
         self._solve_into(self.ls_A, self.ls_b, self.ls_a, self.ls_L, self.ls_ksp, self.phi)
 

@@ -251,6 +251,7 @@ def main(argv=None) -> int:
                 row["psi_min"], row["psi_max"] = tp.psi_bounds()
                 row["mist"] = tp.mist()
                 row["flow_volume_defect"] = tp.flow_volume() / tp.volume() - 1.0
+                row.update(budget_row(tp.column_budget(), wet))
             hist.append(row)
             if rank0:
                 print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
@@ -282,8 +283,11 @@ def main(argv=None) -> int:
     col = tp.columns()
     wet = col["h"] > 0.01
     last = hist[-1] if hist else {}
+    # the column flux: with the conservative interface the step's exact column budget (the
+    # grains' flux across each column relative to the inflow's: `TwoPhaseFront.column_budget`)
+    q_key = "flux_max" if tp.conservative else "q_max"
     crit = {"interface_speed": last.get("interface_speed", np.inf) < 1e-3,
-            "column_flux": last.get("q_max", np.inf) < 1e-3 * tp.c,
+            "column_flux": last.get(q_key, np.inf) < 1e-3 * tp.c,
             "volume": abs(last.get("volume_defect", np.inf)) < 1e-3}
     summary = {
         "case": "front_twophase", "froude": case.froude_number, "c": tp.c * case.scales["velocity"],
@@ -300,6 +304,9 @@ def main(argv=None) -> int:
                         "mean_H_gt_0.1": float(np.mean(col["q"][col["h"] > 0.1])),
                         "criterion": 1e-3 * tp.c},
     }
+    budget = tp.column_budget() if tp.budget_ready else None
+    if budget is not None:
+        summary["column_flux"]["budget"] = budget_summary(budget, col)
     if rank0:
         with open(os.path.join(a.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=1, default=float)
@@ -318,6 +325,8 @@ def main(argv=None) -> int:
             f.write("xi,h,alpha,q\n")
             for x, h, al, q in zip(col["xi"], col["h"], col["alpha"], col["q"]):
                 f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
+        if budget is not None:
+            write_budget(os.path.join(a.out, "column_budget.csv"), budget, col)
         _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, summary["steady"])
         summary["comparison"] = compare(a.out, case, summary["steady"])
         with open(os.path.join(a.out, "summary.json"), "w") as f:
@@ -335,6 +344,43 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
                 "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
+
+
+BUDGET_PIECES = ("advective", "supg", "compression", "storage", "boundary")
+
+
+def budget_row(b: dict, wet) -> dict:
+    """History columns of a column budget over the wet columns: the largest |grains' flux
+    relative to the inflow| (the criterion's), |compression flux|, |SUPG flux|, and the closure
+    of the discrete balance (round-off)."""
+    return {"flux_max": float(np.abs(b["flux"][wet]).max()),
+            "cmp_flux_max": float(np.abs(b["compression"][wet]).max()),
+            "supg_flux_max": float(np.abs(b["supg"][wet]).max()),
+            "budget_closure": float(np.abs(b["closure"]).max())}
+
+
+def budget_summary(b: dict, col: dict) -> dict:
+    """The column budget where H > 0.1 and in the nose (0.01 < H <= 0.1), for summary.json."""
+    out = {"closure": float(np.abs(b["closure"]).max())}
+    for name, sel in (("H_gt_0.1", col["h"] > 0.1), ("nose", (col["h"] > 0.01) & (col["h"] <= 0.1))):
+        if not sel.any():
+            continue
+        out[name] = {"flux_max_abs": float(np.abs(b["flux"][sel]).max()),
+                     "flux_spread": float(np.ptp(b["flux"][sel])),
+                     **{f"{k}_max_abs": float(np.abs(b[k][sel]).max())
+                        for k in ("compression", "supg", "storage")}}
+    return out
+
+
+def write_budget(path, b: dict, col: dict) -> None:
+    """column_budget.csv: per cell column (nondimensional: h∞, sqrt(g h∞)), the column depth of
+    ψ, the midpoint ∫ψ u dz, the grains' flux relative to the inflow and the budget's pieces."""
+    keys = ("flux",) + BUDGET_PIECES + ("closure",)
+    with open(path, "w") as f:
+        f.write("xi,h,q_midpoint," + ",".join(keys) + "\n")
+        for r in range(len(b["xi"])):
+            f.write(",".join(f"{v:.10g}" for v in (b["xi"][r], col["h"][r], col["q"][r],
+                                                   *(b[k][r] for k in keys))) + "\n")
 
 
 def make_case(a) -> FrontCase:
