@@ -426,6 +426,18 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
     a, b = tmp_path / "a", tmp_path / "b"
     run([], "--t-end", "0.6", "--out", str(a))
     run([] if ranks == 1 else [MPIRUN, "-n", str(ranks)], "--t-end", "0.3", "--out", str(b))
+    if interface == "conservative":
+        # --start-from with the same settings is the resume's state and stepping: the same
+        # front; a different mesh is refused in one line
+        c = tmp_path / "c"
+        run([], "--t-end", "0.6", "--start-from", str(b), "--out", str(c))
+        x, y = (np.genfromtxt(d / "front_profile.csv", delimiter=",", skip_header=1) for d in (a, c))
+        assert np.array_equal(x, y, equal_nan=True)
+        assert json.loads((c / "summary.json").read_text())["started_from"] == str(b)
+        p = run([], "--t-end", "0.6", "--start-from", str(b), "--out", str(c), "--nz", "10", check=False)
+        lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
+        assert p.returncode == 2 and "Traceback" not in p.stderr
+        assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
     run([], "--t-end", "0.6", "--resume", str(b))
     tol = 0.0 if ranks == 1 else 1e-6
     for name in ("front_profile.csv", "transient_profiles.csv"):
@@ -638,3 +650,24 @@ def test_conservative_column_budget_closes_and_its_flux_is_the_column_mean():
     col = np.searchsorted(tp.xs, xc) - 1
     per_col = np.bincount(col, weights=cells.array, minlength=len(tp.xs) - 1) / np.diff(tp.xs)
     assert np.abs(per_col - b["advective"]).max() < 1e-12
+
+
+def test_compare_of_two_runs_at_common_times_and_at_their_last_snapshots(tmp_path):
+    # synthetic transient_profiles.csv: H = 1 - ξ/4 (a, at t = 1, 2), and the same raised by
+    # 0.01 at t = 2 and by 0.03 at t = 5 (b): at common times max ΔH = 0.01 (t = 2 only); --last
+    # compares a's t = 2 with b's t = 5 (0.03)
+    from continuum.fem.twophase_run import compare_transients
+    xi = np.linspace(0.0, 4.0, 9)
+    rows = {"a": [(1.0, 0.0), (2.0, 0.0)], "b": [(2.0, 0.01), (5.0, 0.03)]}
+    for d, rs in rows.items():
+        (tmp_path / d).mkdir()
+        with open(tmp_path / d / "transient_profiles.csv", "w") as f:
+            f.write("t,xi,h,alpha\n")
+            for t, dh in rs:
+                for x in xi:
+                    f.write(f"{t},{x},{1.0 - x / 4.0 + dh},1.25\n")
+    common = compare_transients(tmp_path / "a", tmp_path / "b")
+    assert [r["t_a"] for r in common] == [2.0] and common[0]["max_dH"] == pytest.approx(0.01)
+    last = compare_transients(tmp_path / "a", tmp_path / "b", last=True)
+    assert len(last) == 1 and (last[0]["t_a"], last[0]["t_b"]) == (2.0, 5.0)
+    assert last[0]["max_dH"] == pytest.approx(0.03) and last[0]["max_dalpha"] == 0.0

@@ -102,9 +102,15 @@ def build_parser() -> argparse.ArgumentParser:
                     help="write a checkpoint to --out every this many steps (0: only at the end)")
     ap.add_argument("--resume", metavar="DIR",
                     help="continue the run whose checkpoint is in DIR (same settings; --t-end may be larger)")
+    ap.add_argument("--start-from", metavar="DIR",
+                    help="start from the state of DIR's checkpoint, with this run's settings (the "
+                         "mesh and the interface must be the checkpoint's): a parameter's effect on "
+                         "a settled front, written to --out")
     ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
                     help="max |ΔH| (where H > 0.1) and Δξ_tip between two runs' transient profiles "
                          "at their common snapshot times; writes DIR_A/convergence.json")
+    ap.add_argument("--last", action="store_true",
+                    help="with --compare: each run's last snapshot, whatever their times")
     ap.add_argument("--average", nargs=2, metavar=("DIR", "T_MIN"),
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
                          "(a statistically steady front); writes DIR/average.json and "
@@ -121,7 +127,7 @@ def main(argv=None) -> int:
         print(json.dumps(res, indent=1))
         return 0
     if a.compare:
-        res = compare_transients(*a.compare)
+        res = compare_transients(*a.compare, last=a.last)
         with open(os.path.join(a.compare[0], "convergence.json"), "w") as f:
             json.dump(res, f, indent=1)
         for r in res:
@@ -152,6 +158,12 @@ def main(argv=None) -> int:
             if rank0:
                 print(f"front_twophase: error: {k} = {now}: valid range is {was} (the checkpoint's; "
                       f"a resumed run keeps its settings)", file=sys.stderr)
+            return 2
+    if a.start_from:
+        err = start_from_error(a)
+        if err:
+            if rank0:
+                print(f"front_twophase: error: {err}", file=sys.stderr)
             return 2
     os.makedirs(a.out, exist_ok=True)
     case = make_case(a)
@@ -196,6 +208,13 @@ def main(argv=None) -> int:
             snaps = [(float(t), uu, ph) for t, uu, ph in zip(z["t"], z["u"], z["phi"])]
         if rank0:
             print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
+    elif a.start_from:
+        # the state and the stepping (BDF2 levels, dt) of the checkpoint; this run's history
+        L = tp.load_checkpoint(a.start_from)["loop"]
+        n, dt_nom, dt_prev = L["n"], L["dt_nom"], L["dt_prev"]
+        times = [t for t in times if t > tp.t + 1e-9]
+        if rank0:
+            print(f"started from {a.start_from} at t = {tp.t:.4g}, step {n}", flush=True)
 
     def checkpoint():
         loop = {"n": n, "dt_nom": dt_nom, "dt_prev": dt_prev, "halvings": halvings,
@@ -298,6 +317,7 @@ def main(argv=None) -> int:
         "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
         "wall_time_s": time.perf_counter() - t0,
         "theory_H_at_inflow": h_inflow,
+        "started_from": a.start_from,
         # the criterion's max |q| over the wet columns, and where the nose is left out
         "column_flux": {"max_abs": float(np.abs(col["q"][wet]).max()),
                         "spread_H_gt_0.1": float(np.ptp(col["q"][col["h"] > 0.1])),
@@ -381,6 +401,28 @@ def write_budget(path, b: dict, col: dict) -> None:
         for r in range(len(b["xi"])):
             f.write(",".join(f"{v:.10g}" for v in (b["xi"][r], col["h"][r], col["q"][r],
                                                    *(b[k][r] for k in keys))) + "\n")
+
+
+# what a run started from another's state (--start-from) must share with it: the mesh, the
+# interface's fields
+MESH_KEYS = ("froude", "nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "interface",
+             "h_inf")
+
+
+def start_from_error(a) -> str | None:
+    """The one-line reason why --start-from cannot start from its directory, or None."""
+    path = os.path.join(a.start_from, "checkpoint.json")
+    if a.resume:
+        return "start_from: give --resume or --start-from, not both"
+    if not os.path.isfile(path):
+        return f"start_from = {a.start_from}: valid range is a directory with checkpoint.json (none there)"
+    saved = {**OLD_DEFAULTS, **json.load(open(path))["settings"]}
+    mine = run_settings(a)
+    for k in MESH_KEYS:
+        if saved.get(k) != mine.get(k):
+            return (f"{k} = {mine.get(k)}: valid range is {saved.get(k)} (the mesh and interface of "
+                    f"{a.start_from}'s checkpoint)")
+    return None
 
 
 def make_case(a) -> FrontCase:
@@ -480,9 +522,11 @@ def body_grid_mode(d, times, x_half) -> dict:
     return out
 
 
-def compare_transients(dir_a, dir_b) -> list:
+def compare_transients(dir_a, dir_b, last: bool = False) -> list:
     """Two runs on the same ξ columns (same mesh along ξ), at each common snapshot time:
-    `physics.twophase.profile_differences` (max |ΔH| where H > 0.1, |Δα| where H > 0.2, tips)."""
+    `physics.twophase.profile_differences` (max |ΔH| where H > 0.1, |Δα| where H > 0.2, tips).
+    ``last``: each run's last snapshot only, whatever their times (two settled fronts, e.g. a
+    parameter changed by --start-from)."""
     out = []
     for d in (dir_a, dir_b):
         if not os.path.isfile(os.path.join(d, "transient_profiles.csv")):
@@ -492,7 +536,11 @@ def compare_transients(dir_a, dir_b) -> list:
     for t in np.unique(np.round(da["t"], 6)):
         ia = np.isclose(da["t"], t, atol=1e-6)
         tb = db["t"][np.argmin(np.abs(db["t"] - t))]
-        if abs(tb - t) > 0.06:     # older runs snapped at the first step past the time
+        if last:
+            if t < da["t"].max() - 1e-6:
+                continue
+            tb = db["t"].max()
+        elif abs(tb - t) > 0.06:     # older runs snapped at the first step past the time
             continue
         ib = db["t"] == tb
         xa, ha, aa = da["xi"][ia], da["h"][ia], da["alpha"][ia]
