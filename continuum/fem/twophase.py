@@ -62,6 +62,11 @@ back into ψ. The grain volume the flow sees, ∫H(φ), differs from the conserv
 contour's curvature terms and by ψ shed into the light fluid beyond cls_band (`mist`); both
 are reported.
 
+The column budget (`column_budget`): χ_i = 1 on the Q1 nodes up to ξ_i and 0 beyond is a test
+function, so the step's equations tested with it are the exact balance of the grains upstream of
+column i: storage + boundary fluxes + the column means of ψ̂u_ξ (the grains' flux), of SUPG's and
+of the compression's fluxes = 0 (to round-off). The column-flux criterion is on the grains' flux.
+
 Depth-averaged quantities of the simulation: column depth h(ξ) = ∫ H(φ) dz, flux
 q(ξ) = ∫ H(φ) u dz, lab-frame shape factor α(ξ) = h ∫H (u + c)² dz / (∫H (u + c) dz)².
 """
