@@ -433,7 +433,14 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         run([], "--t-end", "0.6", "--start-from", str(b), "--out", str(c))
         x, y = (np.genfromtxt(d / "front_profile.csv", delimiter=",", skip_header=1) for d in (a, c))
         assert np.array_equal(x, y, equal_nan=True)
-        assert json.loads((c / "summary.json").read_text())["started_from"] == str(b)
+        sc = json.loads((c / "summary.json").read_text())
+        assert sc["started_from"] == str(b)
+        # the run's column budget: closed to round-off, and the criterion is its flux
+        cb = np.genfromtxt(c / "column_budget.csv", delimiter=",", names=True)
+        assert np.abs(cb["closure"]).max() < 1e-12 and sc["column_flux"]["budget"]["closure"] < 1e-12
+        wet = cb["h"] > 0.01
+        assert sc["last"]["flux_max"] == pytest.approx(np.abs(cb["flux"][wet]).max(), rel=1e-6)
+        assert sc["criteria"]["column_flux"] == (sc["last"]["flux_max"] < 1e-3 * sc["c_nondim"])
         p = run([], "--t-end", "0.6", "--start-from", str(b), "--out", str(c), "--nz", "10", check=False)
         lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
         assert p.returncode == 2 and "Traceback" not in p.stderr

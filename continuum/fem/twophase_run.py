@@ -195,6 +195,7 @@ def main(argv=None) -> int:
     times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
     dt_nom, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
     failure, halvings, burst_snapped = None, 0, False
+    rep, rate = None, None     # the last accepted step's Newton report and interface speed
     if a.resume:
         meta = tp.load_checkpoint(a.resume)
         L = meta["loop"]
@@ -252,25 +253,7 @@ def main(argv=None) -> int:
             failure = (f"t = {tp.t:.3f}, step {n}: the interface moves at {rate:.3g} c "
                        f"(> {a.max_speed:g} c): the flow bursts")
         if n % 10 == 0:
-            col = tp.columns()
-            cps = tp.contact_points()
-            wet = col["h"] > 0.01
-            row = {"t": tp.t, "step": n, "dt": dt, "halvings": halvings, "newton": rep["iterations"],
-                   "interface_speed": rate,
-                   "volume_defect": tp.volume_defect, "shift": tp.shift,
-                   "q_max": float(np.abs(col["q"][wet]).max()),
-                   "xi_tip": float(col["xi"][wet].max()),
-                   "xi_contact": float(cps[-1]) if len(cps) else float("nan"),
-                   "n_contacts": len(cps), "n_trapped": tp.n_trapped,
-                   "alpha_min": float(np.nanmin(np.where(col["h"] > 0.05, col["alpha"], np.nan))),
-                   # the body's grid-scale mode (20 h∞ behind the initial H = 1/2 point)
-                   "grid_mode": grid_mode_amplitude(col["xi"], col["h"], -20.0),
-                   "wall": time.perf_counter() - t0}
-            if tp.conservative:
-                row["psi_min"], row["psi_max"] = tp.psi_bounds()
-                row["mist"] = tp.mist()
-                row["flow_volume_defect"] = tp.flow_volume() / tp.volume() - 1.0
-                row.update(budget_row(tp.column_budget(), wet))
+            row = history_row(tp, n, dt, halvings, rep, rate, time.perf_counter() - t0)
             hist.append(row)
             if rank0:
                 print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
@@ -301,7 +284,11 @@ def main(argv=None) -> int:
         checkpoint()      # a finished or interrupted run can be continued (--resume)
     col = tp.columns()
     wet = col["h"] > 0.01
+    # the criteria of the final state (the history's rows are every 10 steps)
     last = hist[-1] if hist else {}
+    if rep is not None and (not last or last["step"] != n) and (failure is None
+                                                                or failure.startswith("interrupted")):
+        last = history_row(tp, n, dt_prev, halvings, rep, rate, time.perf_counter() - t0)
     # the column flux: with the conservative interface the step's exact column budget (the
     # grains' flux across each column relative to the inflow's: `TwoPhaseFront.column_budget`)
     q_key = "flux_max" if tp.conservative else "q_max"
@@ -364,6 +351,31 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
                 "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
+
+
+def history_row(tp, n, dt, halvings, rep, rate, wall) -> dict:
+    """One row of history.csv: the step, the interface speed, volume, column flux, tip and
+    contact points, and the conservative interface's bounds, mist and column budget (collective)."""
+    col = tp.columns()
+    cps = tp.contact_points()
+    wet = col["h"] > 0.01
+    row = {"t": tp.t, "step": n, "dt": dt, "halvings": halvings, "newton": rep["iterations"],
+           "interface_speed": rate,
+           "volume_defect": tp.volume_defect, "shift": tp.shift,
+           "q_max": float(np.abs(col["q"][wet]).max()),
+           "xi_tip": float(col["xi"][wet].max()),
+           "xi_contact": float(cps[-1]) if len(cps) else float("nan"),
+           "n_contacts": len(cps), "n_trapped": tp.n_trapped,
+           "alpha_min": float(np.nanmin(np.where(col["h"] > 0.05, col["alpha"], np.nan))),
+           # the body's grid-scale mode (20 h∞ behind the initial H = 1/2 point)
+           "grid_mode": grid_mode_amplitude(col["xi"], col["h"], -20.0),
+           "wall": wall}
+    if tp.conservative:
+        row["psi_min"], row["psi_max"] = tp.psi_bounds()
+        row["mist"] = tp.mist()
+        row["flow_volume_defect"] = tp.flow_volume() / tp.volume() - 1.0
+        row.update(budget_row(tp.column_budget(), wet))
+    return row
 
 
 BUDGET_PIECES = ("advective", "supg", "compression", "storage", "boundary")
