@@ -678,3 +678,22 @@ def test_compare_of_two_runs_at_common_times_and_at_their_last_snapshots(tmp_pat
     last = compare_transients(tmp_path / "a", tmp_path / "b", last=True)
     assert len(last) == 1 and (last[0]["t_a"], last[0]["t_b"]) == (2.0, 5.0)
     assert last[0]["max_dH"] == pytest.approx(0.03) and last[0]["max_dalpha"] == 0.0
+
+
+def test_contour_normal_velocity_is_the_flow_through_the_interface():
+    # a flat ψ = 1/2 contour at z ≈ 1.03 under the advecting velocity (0.3, 0.2 + 0.1 ξ): the
+    # normal is vertical, so |u·n| = 0.2 + 0.1 ξ, largest at the last segment's midpoint
+    # (ξ = 0.75, 0.275); the tangential 0.3 does not count. With u = (0.3, 0) nothing crosses
+    from continuum.physics.twophase import cls_profile
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_down=1.0, dx_front=0.25, nz=10, bed_refine=1,
+                                              interface="conservative"), layer=True)
+    z = tp.L.tabulate_dof_coordinates()[:, 1]
+    tp.psi.x.array[:] = cls_profile(1.03 - z, 0.05)
+    tp.c = 1.0
+    tp.u_ls.interpolate(lambda x: np.vstack([0.3 + 0.0 * x[0], 0.2 + 0.1 * x[0]]))
+    r = tp.contour_normal_velocity()
+    assert r["max"] == pytest.approx(0.2 + 0.1 * 0.875, rel=1e-12) and r["xi"] == pytest.approx(0.875)
+    assert abs(r["z"] - 1.03) < 5e-3 and r["max_away"] == r["max"]    # no contact point
+    tp.u_ls.interpolate(lambda x: np.vstack([0.3 + 0.0 * x[0], 0.0 * x[0]]))
+    assert tp.contour_normal_velocity()["max"] < 1e-14

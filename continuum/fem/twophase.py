@@ -912,6 +912,48 @@ class TwoPhaseFront:
             m = float(np.max(np.abs(dpsi) / (dt * np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-12))))
         return self.comm.allreduce(m, op=MPI.MAX) / self.c
 
+    def contour_normal_velocity(self, away: float = 0.5) -> dict:
+        """The flow through the interface: u·n/c at the midpoints of the interface's contour
+        segments (ψ = 1/2, or φ = 0 for the level set), u the advecting velocity of the last step,
+        n the segment's normal (collective). At a steady state the interface is a streamline and
+        u·n = 0: the issue's kinematic criterion taken literally. The conservative interface's
+        own speed (`interface_speed`) can vanish while u·n does not, where the compression holds
+        the contour against the flow. Returns the largest |u·n|/c and its point, and the largest
+        farther than ``away`` (h∞) from every contact point (the surface without the contact
+        line)."""
+        xyz, cells = self._q1_geometry()
+        f = (self.psi.x.array - 0.5) if self.conservative else self.phi.x.array
+        fc = f[cells]
+        cut = np.nonzero((fc.min(axis=1) < 0.0) & (fc.max(axis=1) >= 0.0))[0]
+        mids, normals, owners = [], [], []
+        for k in cut:
+            for a, b in zero_contour(xyz[cells[k:k + 1]], fc[k:k + 1]):
+                d = b - a
+                L = math.hypot(d[0], d[1])
+                if L > 1e-12:
+                    mids.append(0.5 * (a + b))
+                    normals.append((-d[1] / L, d[0] / L))
+                    owners.append(k)
+        best = (0.0, float("nan"), float("nan"))
+        best_away = 0.0
+        cps = self.contact_points()
+        if mids:
+            m = np.asarray(mids)
+            pts = np.zeros((len(m), 3))
+            pts[:, :2] = m
+            u = np.asarray(self.u_ls.eval(pts, np.asarray(owners, dtype=np.int32))).reshape(len(m), -1)
+            un = np.abs(np.einsum("ij,ij->i", u[:, :2], np.asarray(normals))) / self.c
+            j = int(np.argmax(un))
+            best = (float(un[j]), float(m[j, 0]), float(m[j, 1]))
+            far = np.ones(len(m), dtype=bool)
+            for xc in cps:
+                far &= np.hypot(m[:, 0] - xc, m[:, 1]) > away
+            best_away = float(un[far].max()) if far.any() else 0.0
+        allb = self.comm.allgather(best)
+        top = max(allb, key=lambda r: r[0])
+        return {"max": top[0], "xi": top[1], "z": top[2],
+                "max_away": self.comm.allreduce(best_away, op=MPI.MAX)}
+
     def contact_points(self) -> np.ndarray:
         """The wet/dry transitions of φ along the bed (all ranks' nodes; collective), ascending:
         one point is a single front; more are blobs or sheets cut off ahead of it."""

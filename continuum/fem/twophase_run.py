@@ -19,8 +19,9 @@ the bed rows below 0.3 h∞ halved, the global volume correction on (docs/front.
 Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; writes snapshots
 (snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv),
 h(ξ) and α(ξ) (front_profile.csv) and summary.json with the steady-state criteria of the
-moving-layer issue (interface speed |u·n|/c < 1e-3, column flux uniform to 1e-3 c h∞, volume
-conserved to 0.1%) and `steady` false unless all hold. An unsteady end state is labelled so.
+moving-layer issue: the interface's speed and the flow through it (max |u·n| on the contour)
+both below 1e-3 c, the column flux uniform to 1e-3 c h∞, the volume conserved to 0.1%; `steady`
+is false unless all hold. An unsteady end state is labelled so.
 """
 from __future__ import annotations
 
@@ -294,7 +295,10 @@ def main(argv=None) -> int:
     q_key = "flux_max" if tp.conservative else "q_max"
     crit = {"interface_speed": last.get("interface_speed", np.inf) < 1e-3,
             "column_flux": last.get(q_key, np.inf) < 1e-3 * tp.c,
-            "volume": abs(last.get("volume_defect", np.inf)) < 1e-3}
+            "volume": abs(last.get("volume_defect", np.inf)) < 1e-3,
+            # the flow through the interface, |u·n|/c on the contour (the interface's own speed
+            # can vanish while the compression holds the contour against the flow)
+            "normal_velocity": last.get("un_max", np.inf) < 1e-3}
     summary = {
         "case": "front_twophase", "froude": case.froude_number, "c": tp.c * case.scales["velocity"],
         "physics": {k: getattr(case, k) for k in PHYSICS.values()} | {"h_inf": case.h},
@@ -370,6 +374,9 @@ def history_row(tp, n, dt, halvings, rep, rate, wall) -> dict:
            # the body's grid-scale mode (20 h∞ behind the initial H = 1/2 point)
            "grid_mode": grid_mode_amplitude(col["xi"], col["h"], -20.0),
            "wall": wall}
+    un = tp.contour_normal_velocity()
+    row["un_max"], row["un_max_away"] = un["max"], un["max_away"]
+    row["un_xi"], row["un_z"] = un["xi"], un["z"]
     if tp.conservative:
         row["psi_min"], row["psi_max"] = tp.psi_bounds()
         row["mist"] = tp.mist()
