@@ -228,6 +228,37 @@ def test_slip_zone_lets_the_flow_carry_the_contact_point(mu_b):
     assert np.max(np.abs(u[far, 0] + tp.c)) < 1e-4           # measured 4.5e-5
 
 
+def test_slip_ramp_prescribes_the_bed_speed_zero_at_the_contact_point():
+    # --slip-ramp: the bed's speed is -c R(φ), R = 0 in the air and at the contact point, 1 from
+    # φ = ℓ on in the grains, by the penalty: tested per bed node in the weak sense,
+    # ∫ (u + c R(φ)) v_i ds = -(the node's stress)/β, against ∫ c R v_i ds (measured 2.2e-5 of
+    # it at dx 0.5, nz 8, t = 0.3; the downstream corner, where the inflow's air at -c meets the
+    # held air, is left out). The contact point stays with the front (tip 3.0, initial 3.08) and
+    # the air on the bed ahead of it is at rest in the front frame to the projection of the
+    # ramp's kink (0.016 = 0.009 c measured)
+    import ufl
+    from dolfinx import fem
+    from continuum.fem import compat
+    from continuum.fem.twophase import heaviside
+    ell = 0.125
+    tp, xb, pb = _front(0.0, t_end=0.3, slip_zone=ell, slip_friction=0.0, slip_ramp=True,
+                        interface="conservative")
+    V2, _ = tp.W.sub(0).sub(0).collapse()
+    v, u = ufl.TestFunction(V2), tp.U.sub(0).collapse()
+    ds = tp.ds(tp.tags["bed"])
+    R = heaviside(tp.phi_n - 0.5 * ell, 0.5 * ell)          # φ of the flow solve
+    r = fem.assemble_vector(compat.form((u[0] + tp.c * R) * v * ds)).array
+    target = fem.assemble_vector(compat.form(tp.c * R * v * ds)).array
+    near = V2.tabulate_dof_coordinates()[:, 0] < 4.0
+    assert np.abs(r[near]).max() < 1e-4 * np.abs(target).max()
+    tip = xb[pb > 0].max()
+    assert tip >= 3.0 - 1e-12 and np.all(pb[xb < tip] > 0)
+    X = tp.V0.tabulate_dof_coordinates()
+    ua = u.x.array.reshape(-1, 2)
+    air = (np.abs(X[:, 1]) < 1e-12) & (X[:, 0] > tip + 0.2) & (X[:, 0] < tip + 1.0)
+    assert air.any() and np.abs(ua[air, 0]).max() < 0.02 * tp.c
+
+
 @pytest.mark.parametrize("nz", [10, 20, 40, 80])
 def test_compression_converges_at_second_order_to_the_tanh_profile_conserving_volume(nz):
     # (C) alone on the flat layer (n = -e_z), from a linear ramp of the same volume, to its
@@ -327,7 +358,9 @@ def test_front_two_ranks_equal_serial(tmp_path):
 
 @pytest.mark.parametrize("args, name", [(["--slip-friction", "-1"], "slip_friction"),
                                         (["--slip-zone", "0.5"], "slip_zone"),
-                                        (["--cls-eps", "-1"], "cls_eps")])
+                                        (["--cls-eps", "-1"], "cls_eps"),
+                                        (["--slip-ramp", "--slip-friction", "0.76"], "slip_friction"),
+                                        (["--slip-ramp", "--slip-zone", "0"], "slip_zone")])
 def test_validation_script_rejects_bad_settings_in_one_line(args, name, tmp_path):
     script = os.path.join(REPO, "validation", "front_twophase.py")
     p = subprocess.run([sys.executable, script, *args, "--out", str(tmp_path)], env=ENV,

@@ -120,6 +120,9 @@ class TwoPhaseSettings:
                                 # friction μ_b p₊ (0: free slip, which lets a sheet thinner than ℓ
                                 # run away; None: μ0 + Δμ, the law's bound, which lets air be
                                 # trapped under the nose at Fr = 2: both measured, docs/front.md)
+    slip_ramp: bool = False     # the bed's speed is prescribed instead: -c R(φ), R = 0 in the air
+                                # and at the contact point, 1 from φ = ℓ on (a penalty), so that
+                                # the contact point is a stagnation point of the front-frame flow
     slip_eps: float = 0.05      # regularisation of the sliding direction |u + c|_ε (sqrt(g h∞));
                                 # 0.01 stalls Newton at μ_b = 0.76 (measured)
     bed_penalty: float = 1e4    # β of the no-slip penalty (u + c) where slip_zone > 0 (slip ~
@@ -162,6 +165,12 @@ class TwoPhaseSettings:
             raise ParameterError("air_escape", self.air_escape, "[0, inf)")
         if self.slip_friction is not None and not self.slip_friction >= 0:
             raise ParameterError("slip_friction", self.slip_friction, "[0, inf)")
+        if self.slip_ramp and self.slip_zone == 0:
+            raise ParameterError("slip_zone", self.slip_zone,
+                                 f"(0, phi_cap/1.5 = {self.phi_cap / 1.5:g}) h_inf with slip_ramp")
+        if self.slip_ramp and self.slip_friction != 0:
+            raise ParameterError("slip_friction", self.slip_friction,
+                                 "0 with slip_ramp (the zone's bed speed is prescribed)")
         if not (self.reinit_keep_contact >= 0 and math.isfinite(self.reinit_keep_contact)):
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact, "[0, inf) h_inf")
         if self.interface not in ("levelset", "conservative"):
@@ -369,8 +378,20 @@ class TwoPhaseFront:
             # set is then carried by the flow's own velocity (contact_slip = 0)
             ell = s.slip_zone
             no_slip = heaviside(self.phi - ell, 0.5 * ell)
-            F += s.bed_penalty * no_slip * (u[0] + c) * v[0] * self.ds(self.tags["bed"])
             mu_b = self.slip_friction
+            if s.slip_ramp:
+                # a material contour meets the bed at a point where u = 0 (front frame): the
+                # bed speed is -c R(φ), R = 0 in the air and at the contact point, 1 from φ = ℓ
+                # on in the grains. The air on the bed moves with the front, so it is not
+                # dragged under the nose (the downstream boundary's air at -c meets it in the
+                # last cells, far ahead). A penalty weight fading out in the air instead (free
+                # slip there) leaves a degenerate direction at the bed nodes where it fades:
+                # Newton then converges linearly, by 1/2 per iteration, and fails at dt = 0.05
+                # (measured); a return to -c in the air within phi_cap is under-resolved
+                R = heaviside(self.phi - 0.5 * ell, 0.5 * ell)
+                F += s.bed_penalty * (u[0] + c * R) * v[0] * self.ds(self.tags["bed"])
+            else:
+                F += s.bed_penalty * no_slip * (u[0] + c) * v[0] * self.ds(self.tags["bed"])
             if mu_b > 0:
                 # Coulomb sliding in the zone: τ_b = μ_b p₊ (u + c)/|u + c|_ε (p ≈ 0 in the air)
                 slide = (u[0] + c) / ufl.sqrt((u[0] + c) ** 2 + s.slip_eps ** 2)

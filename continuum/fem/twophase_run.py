@@ -72,6 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--slip-friction", type=float, default=0.0,
                     help="Coulomb friction of the grains in the zone (0: free slip; "
                          "0.76 = mu0 + dmu holds thin sheets)")
+    ap.add_argument("--slip-ramp", action="store_true",
+                    help="prescribe the zone's bed speed, 0 at the contact point to -c at the "
+                         "zone's end (instead of sliding; needs --slip-friction 0)")
     ap.add_argument("--air-escape", type=float, default=0.0,
                     help="rate at which light fluid under grains (below 0.3 h_inf) leaves (0: off)")
     ap.add_argument("--bed-refine", type=int, default=2)
@@ -171,7 +174,7 @@ def main(argv=None) -> int:
     s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
                          dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
                          slip_zone=a.slip_zone, slip_friction=a.slip_friction,
-                         air_escape=a.air_escape,
+                         slip_ramp=a.slip_ramp, air_escape=a.air_escape,
                          volume_correction=a.volume_correction,
                          reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
                          eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
@@ -348,12 +351,12 @@ def main(argv=None) -> int:
 
 PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
-               "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "air_escape",
+               "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "slip_ramp", "air_escape",
                "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
                "newton_rtol", "lag", "interface", "cls_eps", "cls_steps", "cls_rate", "cls_bed",
                "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
-OLD_DEFAULTS = {"newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
+OLD_DEFAULTS = {"slip_ramp": False, "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
                 "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
