@@ -123,6 +123,8 @@ class TwoPhaseSettings:
     slip_ramp: bool = False     # the bed's speed is prescribed instead: -c R(φ), R = 0 in the air
                                 # and at the contact point, 1 from φ = ℓ on (a penalty), so that
                                 # the contact point is a stagnation point of the front-frame flow
+                                # (measured at Fr 0.5: a foot then spreads ahead at 0.2 c, moved
+                                # by (C) alone; rejected, docs/front.md)
     slip_eps: float = 0.05      # regularisation of the sliding direction |u + c|_ε (sqrt(g h∞));
                                 # 0.01 stalls Newton at μ_b = 0.76 (measured)
     bed_penalty: float = 1e4    # β of the no-slip penalty (u + c) where slip_zone > 0 (slip ~

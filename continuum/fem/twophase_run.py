@@ -73,8 +73,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="Coulomb friction of the grains in the zone (0: free slip; "
                          "0.76 = mu0 + dmu holds thin sheets)")
     ap.add_argument("--slip-ramp", action="store_true",
-                    help="prescribe the zone's bed speed, 0 at the contact point to -c at the "
-                         "zone's end (instead of sliding; needs --slip-friction 0)")
+                    help="prescribe the bed's speed: 0 in the light fluid and at the contact point, "
+                         "-c from the zone's end on (instead of sliding; needs --slip-friction 0). "
+                         "Measured at Fr 0.5: the contact point then runs ahead on the interface's "
+                         "numerics (docs/front.md)")
     ap.add_argument("--air-escape", type=float, default=0.0,
                     help="rate at which light fluid under grains (below 0.3 h_inf) leaves (0: off)")
     ap.add_argument("--bed-refine", type=int, default=2)
