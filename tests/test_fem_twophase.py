@@ -730,3 +730,18 @@ def test_contour_normal_velocity_is_the_flow_through_the_interface():
     assert abs(r["z"] - 1.03) < 5e-3 and r["max_away"] == r["max"]    # no contact point
     tp.u_ls.interpolate(lambda x: np.vstack([0.3 + 0.0 * x[0], 0.0 * x[0]]))
     assert tp.contour_normal_velocity()["max"] < 1e-14
+
+
+def test_args_of_checkpoint_take_the_runs_settings_old_defaults_and_overrides(tmp_path):
+    # bench/bench_newton_start.py rebuilds a run from its checkpoint.json: the saved settings,
+    # the old defaults for settings added after the checkpoint (slip_ramp here), then overrides
+    from continuum.fem.twophase_run import args_of_checkpoint, build_parser, run_settings, settings_from_args
+    a = build_parser().parse_args(["--froude", "3", "--eps", "1e-3", "--lag", "1",
+                                   "--interface", "conservative"])
+    saved = run_settings(a)
+    del saved["slip_ramp"]
+    (tmp_path / "checkpoint.json").write_text(json.dumps({"settings": saved}))
+    b = args_of_checkpoint(str(tmp_path), {"eps": 1e-2})
+    assert (b.froude, b.lag, b.interface, b.slip_ramp, b.eps) == (3.0, 1, "conservative", False, 1e-2)
+    s = settings_from_args(b)
+    assert s.interface == "conservative" and s.slip_ramp is False

@@ -173,15 +173,7 @@ def main(argv=None) -> int:
             return 2
     os.makedirs(a.out, exist_ok=True)
     case = make_case(a)
-    s = TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
-                         dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
-                         slip_zone=a.slip_zone, slip_friction=a.slip_friction,
-                         slip_ramp=a.slip_ramp, air_escape=a.air_escape,
-                         volume_correction=a.volume_correction,
-                         reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
-                         eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
-                         cls_eps=a.cls_eps, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
-                         cls_bed=a.cls_bed, cls_band=a.cls_band)
+    s = settings_from_args(a)
     tp = TwoPhaseFront(case, s, comm=comm,
                        options=SolverOptions(max_it=40, rtol=a.newton_rtol, lag=a.lag))
     tp.initial_state()
@@ -447,6 +439,29 @@ def start_from_error(a) -> str | None:
             return (f"{k} = {mine.get(k)}: valid range is {saved.get(k)} (the mesh and interface of "
                     f"{a.start_from}'s checkpoint)")
     return None
+
+
+def settings_from_args(a) -> TwoPhaseSettings:
+    """The solver's settings from the driver's parsed arguments (validated by TwoPhaseSettings)."""
+    return TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
+                            dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
+                            slip_zone=a.slip_zone, slip_friction=a.slip_friction,
+                            slip_ramp=a.slip_ramp, air_escape=a.air_escape,
+                            volume_correction=a.volume_correction,
+                            reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
+                            eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
+                            cls_eps=a.cls_eps, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
+                            cls_bed=a.cls_bed, cls_band=a.cls_band)
+
+
+def args_of_checkpoint(path: str, overrides: dict | None = None):
+    """The driver's arguments of the run whose checkpoint.json is in ``path`` (settings added
+    later take their old defaults), with ``overrides`` (argument name → value) applied."""
+    a = build_parser().parse_args([])
+    saved = {**OLD_DEFAULTS, **json.load(open(os.path.join(path, "checkpoint.json")))["settings"]}
+    for k, v in {**saved, **(overrides or {})}.items():
+        setattr(a, k, v)
+    return a
 
 
 def make_case(a) -> FrontCase:
