@@ -25,21 +25,23 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from continuum.fem.solver import SolverOptions  # noqa: E402
 from continuum.fem.twophase import TwoPhaseFront  # noqa: E402
-from continuum.fem.twophase_run import args_of_checkpoint, make_case, settings_from_args  # noqa: E402
+from continuum.fem.twophase_run import (args_of_checkpoint, build_parser, make_case,  # noqa: E402
+                                        settings_from_args)
 
 
 def parse_variant(text: str) -> dict:
+    """'eps=1e-2,lag=1' → {"eps": 0.01, "lag": 1}, typed as the driver's parser types them."""
     if text.strip() in ("", "base"):
         return {}
+    known = {act.dest: act for act in build_parser()._actions}
     out = {}
     for item in text.split(","):
-        k, _, v = item.partition("=")
-        out[k.strip()] = type_of(k.strip())(v)
+        k, _, v = (x.strip() for x in item.partition("="))
+        if k not in known:
+            raise SystemExit(f"bench_newton_start: error: variant key = {k}: valid range is the "
+                             f"driver's options ({', '.join(sorted(known))})")
+        out[k] = (known[k].type or str)(v)
     return out
-
-
-def type_of(name: str):
-    return int if name in ("lag", "nz", "cls_steps", "bed_refine", "reinit_every") else float
 
 
 def one_run(run_dir, overrides, steps, comm):
