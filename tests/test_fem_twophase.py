@@ -745,3 +745,96 @@ def test_args_of_checkpoint_take_the_runs_settings_old_defaults_and_overrides(tm
     assert (b.froude, b.lag, b.interface, b.slip_ramp, b.eps) == (3.0, 1, "conservative", False, 1e-2)
     s = settings_from_args(b)
     assert s.interface == "conservative" and s.slip_ramp is False
+
+
+REMAP_SCRIPT = """
+import json, sys
+import numpy as np
+from mpi4py import MPI
+from continuum.front_case import FrontCase
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+out = sys.argv[1]
+case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+def bilinear(X, k):
+    x, z = X[:, 0], X[:, 1]
+    return np.stack([1.0 + 0.1 * k + (0.03 + 0.01 * j) * x - (0.4 + 0.1 * k) * z + 0.02 * (j + 1) * x * z
+                     for j in range(2)], axis=1)
+def fill(tp):
+    groups, arrays = tp._checkpoint_groups()
+    for name, V, m in groups:
+        X = V.tabulate_dof_coordinates()[: len(m)]
+        for k, (field, arr) in enumerate(sorted(arrays[name].items())):
+            arr[m] = bilinear(X, k)[:, : m.shape[1]]
+def error(tp):
+    groups, arrays = tp._checkpoint_groups()
+    err = 0.0
+    for name, V, m in groups:
+        X = V.tabulate_dof_coordinates()[: len(m)]
+        for k, (field, arr) in enumerate(sorted(arrays[name].items())):
+            err = max(err, float(np.abs(arr[m] - bilinear(X, k)[:, : m.shape[1]]).max()))
+    return tp.comm.allreduce(err, op=MPI.MAX)
+kw = dict(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8, interface="conservative")
+a = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=1, **kw))
+a.initial_state()
+fill(a)
+a.V_target = a.volume()
+a.save_checkpoint(out, {"loop": {}})
+kw["length_down"] = 4.0
+b = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=3, refine_window=(1.0, 3.0), dx_window=0.125, **kw))
+b.load_checkpoint(out, remap=True)
+if b.comm.rank == 0:
+    def exact(tp):    # ∫∫ ψ over the domain, ψ = bilinear(k = 2)[0] = 1.2 + 0.03 x - 0.6 z + 0.02 x z
+        x0, x1, Z = tp.xs[0], tp.xs[-1], tp.zs[-1]
+        return ((1.2 * (x1 - x0) + 0.015 * (x1**2 - x0**2)) * Z
+                + (-0.6 * (x1 - x0) + 0.01 * (x1**2 - x0**2)) * Z**2 / 2)
+    print(json.dumps({"error": error(b), "cells": [len(a.xs), len(b.xs), len(a.zs), len(b.zs)],
+                      "exact_change": exact(b) / exact(a) - 1.0,
+                      "volume_change": b.remap_volume_change, "target": b.V_target, "volume": b.volume(),
+                      "u_equal": bool(np.array_equal(b.U.x.array, b.U_n.x.array))}))
+else:
+    error(b), b.volume()
+"""
+
+
+@pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
+def test_remap_interpolates_a_checkpoint_onto_a_refined_mesh_exactly_for_bilinear_fields(tmp_path, ranks):
+    # every field of the checkpoint (the BDF2 velocity and pressure levels, φ, ψ) set to a
+    # bilinear function, which the tensor-grid interpolation reproduces exactly on a mesh with a
+    # refined window, split bed rows and a shorter domain; the grain integrals ∫ψ on both are
+    # the exact ones of their domains (the bookkeeping restarts from the new one)
+    if ranks > 1 and MPIRUN is None:
+        pytest.skip("no mpirun")
+    script = tmp_path / "remap.py"
+    script.write_text(REMAP_SCRIPT)
+    prefix = [MPIRUN, "-n", str(ranks)] if ranks > 1 else []
+    p = subprocess.run(prefix + [sys.executable, str(script), str(tmp_path)], env=ENV,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    r = json.loads(p.stdout.strip().splitlines()[-1])
+    na, nb, za, zb = r["cells"]
+    assert nb > na and zb > za                   # the remap is onto a different, finer mesh
+    # exact up to the checkpoint's keys, coordinates rounded to 9 decimals: |∇f| 5e-10 per axis
+    assert r["error"] < 2e-9
+    assert r["volume_change"] == pytest.approx(r["exact_change"], abs=1e-10)
+    assert r["target"] == pytest.approx(r["volume"], rel=1e-14)
+    assert r["u_equal"]
+
+
+def test_refine_window_and_remap_are_checked(tmp_path):
+    from continuum.errors import ParameterError
+    for kw, name in (({"refine_window": (-50.0, 1.0)}, "refine_window"),
+                     ({"refine_window": (2.0, 1.0)}, "refine_window"),
+                     ({"refine_window": (1.0, 2.0), "dx_window": 0.5}, "dx_window")):
+        with pytest.raises(ParameterError, match=name):
+            TwoPhaseSettings(**kw)
+    from continuum.fem.twophase_run import build_parser, run_settings, start_from_error
+    saved = run_settings(build_parser().parse_args(["--length-down", "10"]))
+    (tmp_path / "checkpoint.json").write_text(json.dumps({"settings": saved}))
+    a = build_parser().parse_args(["--start-from", str(tmp_path), "--length-down", "10", "--bed-refine", "4"])
+    assert start_from_error(a).startswith("bed_refine = 4: valid range is 2")
+    a.remap = True
+    assert start_from_error(a) is None
+    a.length_down = 30.0
+    assert start_from_error(a).startswith("length_down = 30.0: valid range is (0, 10.0]")
+    a.length_down, a.froude = 10.0, 1.0
+    assert start_from_error(a).startswith("froude = 1.0: valid range is 2.0")

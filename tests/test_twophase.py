@@ -9,7 +9,7 @@ from scipy import integrate
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
 from continuum.physics.twophase import (contact_points, distance_to_segments, front_tip,
-                                        graded_nodes, heaviside, heaviside_integral, layer_shear_rate,
+                                        graded_nodes, heaviside, heaviside_integral, layer_shear_rate, refine_window,
                                         layer_velocity, profile_differences, zero_contour)
 
 RHEO = make_rheology("fractional", 0.41, 0.35, 0.38)
@@ -85,6 +85,24 @@ def test_graded_nodes():
     fine = x >= -8.0 - 1e-12
     assert np.allclose(np.diff(x[fine]), 0.25)
     assert np.diff(x).max() <= 1.5 * 1.5 + 1e-12
+
+
+def test_refine_window_grades_into_the_base_spacing():
+    x = graded_nodes(-40.0, -8.0, 25.0, 0.25, 1.5)
+    y = refine_window(x, 3.5, 6.5, 0.0625)
+    d = np.diff(y)
+    assert np.all(d > 0) and y[0] == x[0] and y[-1] == x[-1]
+    inside = (y[:-1] >= 3.5) & (y[1:] <= 6.5)
+    assert inside.sum() >= 47 and np.allclose(d[inside], 0.0625, rtol=0.02)
+    # the grading: neighbouring cells differ by at most the rate (8%) within the new zone
+    zone = (y[:-1] > -2.0) & (y[1:] < 12.0)
+    r = d[1:][zone[1:] & zone[:-1]] / d[:-1][zone[1:] & zone[:-1]]
+    assert np.all(r < 1.08 * 1.01) and np.all(1.0 / r < 1.08 * 1.01)
+    # x's nodes away from the window are kept
+    far = (x < -1.0) | (x > 10.0)
+    assert np.all(np.isin(x[far], y))
+    with pytest.raises(ValueError, match="window"):
+        refine_window(x, 24.0, 30.0, 0.0625)
 
 
 def test_profile_differences_of_two_shifted_fronts():

@@ -14,6 +14,11 @@ A resume, on any number of ranks, reads every part and takes its local (owned an
 values by key. For a moving mesh, the geometry must first be put back where it was when the
 checkpoint was written (the keys are the current coordinates).
 
+A checkpoint of another tensor-product mesh covering this one can be read by interpolation
+(`remap_groups`): the nodes of a continuous Lagrange space on a grid of axis-aligned cells form
+the tensor grid of their own coordinates, so the values are linear in each direction between
+the old nodes (exact for Q1 fields, second order for Q2).
+
 A group is (name, V, m): V a collapsed (non-mixed) space and m the indices, nodes × block size,
 of its values in the parent Function's array (the map of `W.sub(i).collapse()`, or
 arange(n·bs) for a plain space).
@@ -90,3 +95,35 @@ def load_groups(groups, arrays: dict, parts, where: str) -> None:
         for field, arr in arrays[name].items():
             vals = np.concatenate([z[f"{name}__{field}"] for z in parts])
             arr[m] = vals[rows]
+
+
+def remap_groups(groups, arrays: dict, parts, where: str) -> None:
+    """Fill ``arrays`` like `load_groups`, from the checkpoint of another tensor-product mesh:
+    each local node takes the bilinear interpolant of the old nodal values (the old nodes of each
+    continuous space form the tensor grid of their coordinates). Raises ParameterError naming
+    ``where`` if the old nodes are not a full tensor grid or do not cover this mesh."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    for name, V, m in groups:
+        K = np.concatenate([z[f"{name}__keys"] for z in parts])
+        if np.any(K[:, 2] != -1.0):
+            raise ParameterError("remap", where, "a checkpoint of continuous spaces",
+                                 f"({name} is discontinuous)")
+        ux, ix = np.unique(K[:, 0], return_inverse=True)
+        uz, iz = np.unique(K[:, 1], return_inverse=True)
+        if len(K) != len(ux) * len(uz):
+            raise ParameterError("remap", where, "a checkpoint of a tensor-product mesh",
+                                 f"({name}: {len(K)} nodes on a {len(ux)} x {len(uz)} grid)")
+        mine = _keys(V)[:, :2]
+        lo, hi = mine.min(axis=0), mine.max(axis=0)
+        tol = 1e-9
+        if lo[0] < ux[0] - tol or hi[0] > ux[-1] + tol or lo[1] < uz[0] - tol or hi[1] > uz[-1] + tol:
+            raise ParameterError("remap", where, f"a checkpoint whose mesh covers [{lo[0]:g}, {hi[0]:g}] "
+                                 f"x [{lo[1]:g}, {hi[1]:g}]",
+                                 f"(it covers [{ux[0]:g}, {ux[-1]:g}] x [{uz[0]:g}, {uz[-1]:g}])")
+        pts = np.clip(mine, [ux[0], uz[0]], [ux[-1], uz[-1]])
+        for field, arr in arrays[name].items():
+            vals = np.concatenate([z[f"{name}__{field}"] for z in parts])
+            grid = np.empty((len(ux), len(uz)) + vals.shape[1:])
+            grid[ix, iz] = vals
+            arr[m] = RegularGridInterpolator((ux, uz), grid)(pts).reshape(m.shape)

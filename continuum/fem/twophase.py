@@ -88,7 +88,7 @@ from continuum.fem.solver import NewtonSolver, SolverOptions
 from continuum.front_case import FrontCase
 from continuum.physics import bagnold
 from continuum.physics.twophase import (cls_profile, contact_points, distance_to_segments, graded_nodes,
-                                        zero_contour)
+                                        refine_window, zero_contour)
 from continuum.physics.twophase import heaviside as heaviside_np
 
 
@@ -102,6 +102,9 @@ class TwoPhaseSettings:
     dx_front: float = 0.25
     dx_max: float = 1.0
     refine_up: float = 8.0      # the uniform dx_front region extends this far behind H = 1/2
+    refine_window: tuple | None = None   # (ξ_a, ξ_b): a window of columns dx_window wide (the
+                                # contact point's), graded into dx_front at 8% per cell; None: off
+    dx_window: float = 0.0625
     nz: int = 10                # cells per h∞ vertically
     rho_ratio: float = 0.01
     eta_air: float = 1e-3
@@ -160,6 +163,14 @@ class TwoPhaseSettings:
             # the no-slip weight H(φ - ℓ, ℓ/2) must reach 1 below the truncated distance
             raise ParameterError("slip_zone", self.slip_zone,
                                  f"[0, phi_cap/1.5 = {self.phi_cap / 1.5:g}) h_inf")
+        if self.refine_window is not None:
+            a, b = (float(v) for v in self.refine_window)
+            if not (-self.length_up < a < b < self.length_down):
+                raise ParameterError("refine_window", f"{a:g} {b:g}",
+                                     f"a < b within (-length_up, length_down) = "
+                                     f"({-self.length_up:g}, {self.length_down:g}) h_inf")
+            if not 0.0 < self.dx_window <= self.dx_front:
+                raise ParameterError("dx_window", self.dx_window, f"(0, dx_front = {self.dx_front:g}] h_inf")
         require_positive("bed_penalty", self.bed_penalty)
         require_positive("slip_eps", self.slip_eps)
         require_positive("escape_height", self.escape_height)
@@ -227,6 +238,8 @@ class TwoPhaseFront:
         self.c = bagnold.mean_velocity(1.0, self.theta, self.d_over_h, self.rheo, case.phi, g=1.0)
         self.theory0 = case.theory(s.initial_alpha)
         xs = graded_nodes(-s.length_up, -s.refine_up, s.length_down, s.dx_front, s.dx_max)
+        if s.refine_window is not None:
+            xs = refine_window(xs, *(float(v) for v in s.refine_window), s.dx_window)
         if layer:   # the verification layer (lab frame, uniform cells over [0, length_down])
             self.c = 0.0
             xs = np.linspace(0.0, s.length_down, int(round(s.length_down / s.dx_front)) + 1)
@@ -1022,9 +1035,12 @@ class TwoPhaseFront:
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
         self.comm.Barrier()
 
-    def load_checkpoint(self, directory) -> dict:
+    def load_checkpoint(self, directory, remap: bool = False) -> dict:
         """Restore a `save_checkpoint` state (U ← U_n) on any number of ranks; returns the
-        caller's meta."""
+        caller's meta. ``remap``: the checkpoint is of another mesh covering this one (a finer
+        window, other rows): the fields are interpolated (`checkpoint.remap_groups`), and the
+        grain volume's bookkeeping restarts from the remapped state (its volume change from the
+        checkpoint's is ``self.remap_volume_change``)."""
         import json
         from pathlib import Path
 
@@ -1033,11 +1049,19 @@ class TwoPhaseFront:
         with open(d / "checkpoint.json") as fh:
             meta = json.load(fh)
         parts = [np.load(d / f"checkpoint.{r}.npz") for r in range(meta["ranks"])]
-        ck.load_groups(*self._checkpoint_groups(), parts, str(d))
+        (ck.remap_groups if remap else ck.load_groups)(*self._checkpoint_groups(), parts, str(d))
+        for f in (self.U_n, self.U_nm1, self.phi, self.phi_n, self.psi, self.psi_n):
+            f.x.scatter_forward()
         self.U.x.array[:] = self.U_n.x.array
         for k in self._SCALARS:
             v = meta["front"][k]
             setattr(self, k, int(v) if k == "n_trapped" else float(v))
+        if remap:
+            # the old mesh's tracked volume is not this mesh's integral of the same state
+            v_old = self.V_target
+            self.V_target = self.volume0 = self.volume()
+            self.volume_defect, self.shift = 0.0, 0.0
+            self.remap_volume_change = self.V_target / v_old - 1.0
         return meta
 
     # ------------------------------------------------------------ columns

@@ -80,6 +80,10 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--air-escape", type=float, default=0.0,
                     help="rate at which light fluid under grains (below 0.3 h_inf) leaves (0: off)")
     ap.add_argument("--bed-refine", type=int, default=2)
+    ap.add_argument("--refine-window", type=float, nargs=2, metavar=("XI_A", "XI_B"),
+                    help="columns --dx-window wide over [XI_A, XI_B] (h_inf; the contact point's), "
+                         "graded into --dx at 8%% per cell")
+    ap.add_argument("--dx-window", type=float, default=0.0625)
     ap.add_argument("--newton-rtol", type=float, default=1e-6,
                     help="Newton's relative residual tolerance per step (docs/front.md, 'Cost')")
     ap.add_argument("--lag", type=int, default=5,
@@ -112,6 +116,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="start from the state of DIR's checkpoint, with this run's settings (the "
                          "mesh and the interface must be the checkpoint's): a parameter's effect on "
                          "a settled front, written to --out")
+    ap.add_argument("--remap", action="store_true",
+                    help="with --start-from: the checkpoint may be of another mesh covering this "
+                         "one (other --dx, --nz, --bed-refine, --refine-window): its fields are "
+                         "interpolated, and the volume's bookkeeping restarts there")
     ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
                     help="max |ΔH| (where H > 0.1) and Δξ_tip between two runs' transient profiles "
                          "at their common snapshot times; writes DIR_A/convergence.json")
@@ -165,6 +173,10 @@ def main(argv=None) -> int:
                 print(f"front_twophase: error: {k} = {now}: valid range is {was} (the checkpoint's; "
                       f"a resumed run keeps its settings)", file=sys.stderr)
             return 2
+    if a.remap and not a.start_from:
+        if rank0:
+            print("front_twophase: error: remap: valid only with --start-from DIR", file=sys.stderr)
+        return 2
     if a.start_from:
         err = start_from_error(a)
         if err:
@@ -209,11 +221,12 @@ def main(argv=None) -> int:
             print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
     elif a.start_from:
         # the state and the stepping (BDF2 levels, dt) of the checkpoint; this run's history
-        L = tp.load_checkpoint(a.start_from)["loop"]
+        L = tp.load_checkpoint(a.start_from, remap=a.remap)["loop"]
         n, dt_nom, dt_prev = L["n"], L["dt_nom"], L["dt_prev"]
         times = [t for t in times if t > tp.t + 1e-9]
         if rank0:
-            print(f"started from {a.start_from} at t = {tp.t:.4g}, step {n}", flush=True)
+            how = (f", remapped (grain volume {tp.remap_volume_change:+.2e} relative)" if a.remap else "")
+            print(f"started from {a.start_from} at t = {tp.t:.4g}, step {n}{how}", flush=True)
 
     def checkpoint():
         loop = {"n": n, "dt_nom": dt_nom, "dt_prev": dt_prev, "halvings": halvings,
@@ -306,6 +319,7 @@ def main(argv=None) -> int:
         "wall_time_s": time.perf_counter() - t0,
         "theory_H_at_inflow": h_inflow,
         "started_from": a.start_from,
+        "remap_volume_change": getattr(tp, "remap_volume_change", None),
         # the criterion's max |q| over the wet columns, and where the nose is left out
         "column_flux": {"max_abs": float(np.abs(col["q"][wet]).max()),
                         "spread_H_gt_0.1": float(np.ptp(col["q"][col["h"] > 0.1])),
@@ -346,11 +360,11 @@ def main(argv=None) -> int:
 PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "slip_ramp", "air_escape",
-               "bed_refine", "reinit_every", "reinit_keep_contact", "volume_correction",
+               "bed_refine", "refine_window", "dx_window", "reinit_every", "reinit_keep_contact", "volume_correction",
                "newton_rtol", "lag", "interface", "cls_eps", "cls_steps", "cls_rate", "cls_bed",
                "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
-OLD_DEFAULTS = {"slip_ramp": False, "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
+OLD_DEFAULTS = {"refine_window": None, "dx_window": 0.0625, "slip_ramp": False, "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_steps": 1,
                 "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
@@ -421,8 +435,10 @@ def write_budget(path, b: dict, col: dict) -> None:
 
 # what a run started from another's state (--start-from) must share with it: the mesh, the
 # interface's fields
-MESH_KEYS = ("froude", "nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "interface",
-             "h_inf")
+MESH_KEYS = ("froude", "nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "refine_window",
+             "dx_window", "interface", "h_inf")
+# what --remap lets differ (the fields are interpolated; the domain must lie inside the old one)
+REMAP_KEYS = ("nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "refine_window", "dx_window")
 
 
 def start_from_error(a) -> str | None:
@@ -434,7 +450,14 @@ def start_from_error(a) -> str | None:
         return f"start_from = {a.start_from}: valid range is a directory with checkpoint.json (none there)"
     saved = {**OLD_DEFAULTS, **json.load(open(path))["settings"]}
     mine = run_settings(a)
+    if a.remap:
+        for k in ("length_up", "length_down"):
+            if mine[k] > saved[k]:
+                return (f"{k} = {mine[k]}: valid range is (0, {saved[k]}] with --remap (the domain of "
+                        f"{a.start_from}'s checkpoint)")
     for k in MESH_KEYS:
+        if a.remap and k in REMAP_KEYS:
+            continue
         if saved.get(k) != mine.get(k):
             return (f"{k} = {mine.get(k)}: valid range is {saved.get(k)} (the mesh and interface of "
                     f"{a.start_from}'s checkpoint)")
@@ -445,6 +468,8 @@ def settings_from_args(a) -> TwoPhaseSettings:
     """The solver's settings from the driver's parsed arguments (validated by TwoPhaseSettings)."""
     return TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
                             dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
+                            dx_window=a.dx_window,
+                            refine_window=None if a.refine_window is None else tuple(a.refine_window),
                             slip_zone=a.slip_zone, slip_friction=a.slip_friction,
                             slip_ramp=a.slip_ramp, air_escape=a.air_escape,
                             volume_correction=a.volume_correction,

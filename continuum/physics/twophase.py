@@ -117,6 +117,32 @@ def graded_nodes(x0: float, x_fine: float, x1: float, dx: float, dx_max: float,
     return np.concatenate([[x0], out[::-1], fine])
 
 
+def refine_window(x: np.ndarray, a: float, b: float, dx_w: float, growth: float = 1.08) -> np.ndarray:
+    """The nodes ``x`` with the window [a, b] at the spacing ``dx_w``, graded into x's own spacing.
+
+    The spacing is s(y) = min(s_x(y), dx_w + (growth - 1) dist(y, [a, b])) (a geometric grading
+    at the rate ``growth`` per cell on each side), s_x the spacing of ``x``; the nodes are
+    equidistributed in ∫ dy / s between the nodes of x that bound the graded zone, and x's nodes
+    outside it are kept. The window's spacing is dx_w to within a factor 1 + 1/N (N the zone's
+    cells).
+    """
+    x = np.asarray(x, dtype=float)
+    if not (x[0] < a < b < x[-1] and 0.0 < dx_w and growth > 1.0):
+        raise ValueError(f"window [{a}, {b}] with dx {dx_w} must lie in ({x[0]}, {x[-1]}), dx > 0")
+    mid, size = 0.5 * (x[1:] + x[:-1]), np.diff(x)
+    s0 = size[(x[1:] > a) & (x[:-1] < b)].max()
+    reach = max(s0 - dx_w, 0.0) / (growth - 1.0)
+    lo = x[x <= a - reach][-1] if np.any(x <= a - reach) else x[0]
+    hi = x[x >= b + reach][0] if np.any(x >= b + reach) else x[-1]
+    y = np.linspace(lo, hi, 200001)
+    s = np.minimum(np.interp(y, mid, size), dx_w + (growth - 1.0) * np.maximum(np.maximum(a - y, y - b), 0.0))
+    F = np.concatenate([[0.0], np.cumsum(0.5 * (1.0 / s[1:] + 1.0 / s[:-1]) * np.diff(y))])
+    n = max(int(math.ceil(F[-1] - 1e-9)), 1)
+    inner = np.interp(np.linspace(0.0, F[-1], n + 1), F, y)
+    inner[0], inner[-1] = lo, hi
+    return np.concatenate([x[x < lo], inner, x[x > hi]])
+
+
 def zero_contour(xy: np.ndarray, f: np.ndarray) -> np.ndarray:
     """Segments (M, 2, 2) of the zero contour of the bilinear fields of quadrilateral cells.
 
