@@ -838,3 +838,34 @@ def test_refine_window_and_remap_are_checked(tmp_path):
     assert start_from_error(a).startswith("length_down = 30.0: valid range is (0, 10.0]")
     a.length_down, a.froude = 10.0, 1.0
     assert start_from_error(a).startswith("froude = 1.0: valid range is 2.0")
+
+
+@pytest.mark.parametrize("ranks, sig", [(1, "SIGTERM"), pytest.param(2, "SIGUSR1", marks=pytest.mark.mpi),
+                                        pytest.param(2, "SIGINT", marks=pytest.mark.mpi)])
+def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path, ranks, sig):
+    # SIGINT to mpirun reaches the ranks as SIGTERM, then SIGKILL after OpenMPI's
+    # odls_base_sigkill_timeout (1 s by default: a step is longer, and the final checkpoint was
+    # lost at Fr 3); SIGUSR1 is forwarded as it is. Either way the run stops after its step,
+    # writes the checkpoint and the summary of that state, and exits 1
+    import signal
+    import time
+    if ranks > 1 and MPIRUN is None:
+        pytest.skip("no mpirun")
+    script = os.path.join(REPO, "validation", "front_twophase.py")
+    cmd = [sys.executable, script, "--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
+           "--snap", "100", "--t-end", "100", "--checkpoint-every", "0", "--out", str(tmp_path)]
+    # (a test step takes < 1 s; mpirun waits twice the timeout before it exits)
+    env = {**ENV, "OMPI_MCA_odls_base_sigkill_timeout": "5"} if sig == "SIGINT" else ENV
+    p = subprocess.Popen(([MPIRUN, "-n", str(ranks)] if ranks > 1 else []) + cmd, env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in p.stdout:                 # the first progress row: the run is stepping
+        if line.startswith("t "):
+            break
+    p.send_signal(getattr(signal, sig))
+    out, err = p.communicate(timeout=300)
+    assert p.returncode == 1, err[-2000:]
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    ck = json.loads((tmp_path / "checkpoint.json").read_text())
+    assert summ["failure"].startswith(f"interrupted ({'SIGTERM' if sig == 'SIGINT' else sig})")
+    assert ck["front"]["t"] == summ["t"] and ck["loop"]["n"] == summ["steps"] >= 10
+    assert ck["ranks"] == ranks and 0 < summ["t"] < 100

@@ -237,12 +237,20 @@ def main(argv=None) -> int:
                      u=np.array([q[1] for q in snaps]), phi=np.array([q[2] for q in snaps]))
             os.replace(os.path.join(a.out, "snapshots.tmp.npz"), os.path.join(a.out, "snapshots.npz"))
         tp.save_checkpoint(a.out, {"settings": run_settings(a), "loop": loop})
-    stop = []   # SIGTERM / SIGINT: finish the step, write everything, exit non-zero
+    # SIGTERM / SIGINT / SIGUSR1: finish the step, write everything, exit non-zero. Under
+    # OpenMPI's mpirun, Ctrl-C (SIGINT to mpirun) reaches the ranks as SIGTERM followed by SIGKILL
+    # after odls_base_sigkill_timeout (1 s), shorter than a step: SIGUSR1 to mpirun is forwarded
+    # as it is, and OMPI_MCA_odls_base_sigkill_timeout=30 gives Ctrl-C the time (mpirun then
+    # waits twice the timeout before it exits: measured)
+    stop = []
 
     def _stop(signum, _frame):
         stop.append(signal.Signals(signum).name)
-    for sig in (signal.SIGTERM, signal.SIGINT):
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1):
         signal.signal(sig, _stop)
+    if rank0 and comm.size > 1:
+        print("to stop with a checkpoint: kill -USR1 <mpirun's pid> (Ctrl-C needs "
+              "OMPI_MCA_odls_base_sigkill_timeout=30 in mpirun's environment)", flush=True)
     while tp.t < a.t_end - 1e-12:
         n += 1
         dt_nom = min(dt_nom * 1.2, a.dt_max) if n > 1 else dt_nom
@@ -277,8 +285,10 @@ def main(argv=None) -> int:
             if rank0:
                 print(f"burst at t = {tp.t:.3f}: interface speed {rate:.3g} c; largest velocity change "
                       f"{acc[k].max():.3g} at ξ = {X[k, 0]:.3f}, z = {X[k, 1]:.3f} (rank 0's part)", flush=True)
-        if stop and failure is None:
-            failure = f"interrupted ({stop[0]}) at t = {tp.t:.3f}, step {n}"
+        # collective: a signal forwarded to the ranks reaches them at different steps
+        signalled = comm.allgather(stop[0] if stop else None)
+        if any(signalled) and failure is None:
+            failure = f"interrupted ({next(x for x in signalled if x)}) at t = {tp.t:.3f}, step {n}"
         if burst or failure or (times and tp.t >= times[0] - 1e-9):
             if not (burst or failure):
                 times.pop(0)
