@@ -285,6 +285,33 @@ def test_compression_converges_at_second_order_to_the_tanh_profile_conserving_vo
     assert err < bound, err
 
 
+def test_fixed_width_compression_gives_the_tanh_profile_across_a_jump_in_the_rows():
+    # the flat interface z = 1 on the rows' jump (0.05 h∞ below, 0.1 above, bed_layer = 1):
+    # with ε = 0.5 cells the profile is 0.025 wide below and 0.05 above, not the tanh (max
+    # error 0.120 against ε = 0.05, measured); with cls_eps_abs = 0.05 it is the tanh to about
+    # the uniform nz = 10 mesh's accuracy (1.49e-2 there; 1.70e-2 measured here: < +20%)
+    from scipy import integrate, optimize
+
+    from continuum.physics.twophase import cls_profile
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    errs = {}
+    for eps_abs in (None, 0.05):
+        s = TwoPhaseSettings(length_down=1.0, dx_front=0.5, nz=10, bed_refine=2, bed_layer=1.0,
+                             interface="conservative", cls_eps=0.5, cls_eps_abs=eps_abs)
+        tp = TwoPhaseFront(case, s, layer=True)
+        assert np.isclose(np.diff(tp.zs)[9], 0.05) and np.isclose(np.diff(tp.zs)[-1], 0.1)
+        tp.phi.interpolate(lambda x: np.clip(1.0 - x[1], -0.5, 0.5))
+        z = tp.L.tabulate_dof_coordinates()[:, 1]
+        tp.psi.x.array[:] = np.clip(0.5 + (1.0 - z) / 0.4, 0.0, 1.0)
+        v0 = tp.volume()
+        tp.compress(1200, dtau=0.05)      # the runs' Δτ = dt (0.2 oscillates on the 0.05 rows)
+        assert abs(tp.volume() - v0) < 1e-13
+        z0 = optimize.brentq(lambda z0: integrate.quad(lambda zz: float(cls_profile(z0 - zz, 0.05)), 0.0, 1.5,
+                                                       points=[z0], epsabs=1e-14)[0] - v0, 0.9, 1.1, xtol=1e-14)
+        errs[eps_abs] = np.abs(tp.psi.x.array - cls_profile(z0 - z, 0.05)).max()
+    assert errs[0.05] < 1.2 * 1.49e-2 and errs[None] > 0.1, errs
+
+
 def test_conservative_interface_keeps_the_grain_volume_to_round_off():
     # the front to t = 1 with ψ in conservation form, no correction: ∫ψ equals the initial
     # volume minus the transport's own boundary fluxes to round-off (measured 4e-15), while
@@ -857,12 +884,16 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
     # (a test step takes < 1 s; mpirun waits twice the timeout before it exits)
     env = {**ENV, "OMPI_MCA_odls_base_sigkill_timeout": "5"} if sig == "SIGINT" else ENV
     p = subprocess.Popen(([MPIRUN, "-n", str(ranks)] if ranks > 1 else []) + cmd, env=env,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    for line in p.stdout:                 # the first progress row: the run is stepping
-        if line.startswith("t "):
-            break
-    p.send_signal(getattr(signal, sig))
-    out, err = p.communicate(timeout=300)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        for line in p.stdout:                 # the first progress row: the run is stepping
+            if line.startswith("t "):
+                break
+        p.send_signal(getattr(signal, sig))
+        out, err = p.communicate(timeout=300)
+    finally:                                  # a stuck run must not outlive the test
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
     assert p.returncode == 1, err[-2000:]
     summ = json.loads((tmp_path / "summary.json").read_text())
     ck = json.loads((tmp_path / "checkpoint.json").read_text())

@@ -55,7 +55,11 @@ backward Euler with ψ(1 - ψ) ≈ ψ^{k+1} (1 - ψ^k), zero flux through ∂Ω:
 round-off. Its steady state across a flat interface is ψ = 1/(1 + exp(-φ/ε))
 (`physics.twophase.cls_profile`). ε = ``cls_eps`` × the cell's size along n,
 sqrt((n_x Δx)² + (n_z Δz)²), so that the profile spans the same number of cells whatever the
-interface's orientation (cells are 0.25 × 0.1 h∞ in the front). φ is then only geometry: the
+interface's orientation (cells are 0.25 × 0.1 h∞ in the front); or, with ``cls_eps_abs``, one
+ε in h∞ everywhere. A cell-based ε jumps where the cells do (at z = bed_layer the rows halve),
+and there the contour of the balanced (2c)–(C) moves through the flow: |u·n| = 0.13 c at
+z = 0.31 in the settled Fr = 0.5 front (measured, docs/front.md); a fixed ε has no such jump but
+must span ~0.5 cell along n wherever the interface lies. φ is then only geometry: the
 signed distance to the ψ = 1/2 contour (the same marching squares), recomputed after each step,
 for n, the slip zone, the contact points and H(φ) in ρ and η (`grain_fraction`); it is never fed
 back into ψ. The grain volume the flow sees, ∫H(φ), differs from the conserved ∫ψ by the
@@ -145,6 +149,7 @@ class TwoPhaseSettings:
     interface: str = "levelset"  # "conservative": the grain fraction ψ transported in
                                  # conservation form and sharpened by (C) (module docstring)
     cls_eps: float = 0.5         # ε of (C) in cells along the normal
+    cls_eps_abs: float | None = None   # ε of (C) in h∞, the same everywhere (None: cls_eps cells)
     cls_rate: float = 1.0        # pseudo-time of (C) per unit time: Δτ = cls_rate dt per step
     cls_steps: int = 1           # compression steps after each flow step
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
@@ -189,6 +194,8 @@ class TwoPhaseSettings:
         if self.interface not in ("levelset", "conservative"):
             raise ParameterError("interface", self.interface, "levelset or conservative")
         require_positive("cls_eps", self.cls_eps)
+        if self.cls_eps_abs is not None:
+            require_positive("cls_eps_abs", self.cls_eps_abs)
         require_positive("cls_rate", self.cls_rate)
         if self.interface == "conservative" and not (self.cls_band >= self.phi_cap
                                                       and math.isfinite(self.cls_band)):
@@ -263,7 +270,8 @@ class TwoPhaseFront:
         self.phi, self.phi_n = fem.Function(self.L, name="phi"), fem.Function(self.L)
         self.conservative = s.interface == "conservative"
         self.psi, self.psi_n = fem.Function(self.L, name="psi"), fem.Function(self.L)
-        self.eps0 = s.cls_eps / s.nz     # ε of a flat interface at z = 1 (rows 1/nz there)
+        # ε of a flat interface at z = 1 (rows 1/nz there)
+        self.eps0 = s.cls_eps / s.nz if s.cls_eps_abs is None else s.cls_eps_abs
         self.k = flow.FlowConstants.create(msh)
         k = self.k
         k.gravity.value[:] = (math.sin(self.theta), -math.cos(self.theta))
@@ -541,7 +549,8 @@ class TwoPhaseFront:
         # cells, but which one depends on the cell's orientation (J00 = 0 on some: measured)
         J = ufl.Jacobian(msh)
         hx, hz = abs(J[0, 0]) + abs(J[0, 1]), abs(J[1, 0]) + abs(J[1, 1])
-        eps = s.cls_eps * ufl.sqrt((nh[0] * hx) ** 2 + (nh[1] * hz) ** 2)
+        eps = (s.cls_eps * ufl.sqrt((nh[0] * hx) ** 2 + (nh[1] * hz) ** 2) if s.cls_eps_abs is None
+               else compat.constant(msh, s.cls_eps_abs))
         self.dtau = compat.constant(msh, 0.5 / s.nz)
         pk = self.psi
         # backward Euler, ψ(1 - ψ) ≈ ψ^{k+1}(1 - ψ^k) (explicit compression with Crank–Nicolson
