@@ -807,7 +807,10 @@ fill(a)
 a.V_target = a.volume()
 a.save_checkpoint(out, {"loop": {}})
 kw["length_down"] = 4.0
-b = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=3, refine_window=(1.0, 3.0), dx_window=0.125, **kw))
+b = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=3, bed_growth=1.1, refine_window=(1.0, 3.0), dx_window=0.125,
+                                         **kw))
+dz = np.diff(b.zs)
+assert np.all(dz[1:] / dz[:-1] <= 1.1 + 1e-9) and np.isclose(dz[-1], 1.0 / 8)
 b.load_checkpoint(out, remap=True)
 if b.comm.rank == 0:
     def exact(tp):    # ∫∫ ψ over the domain, ψ = bilinear(k = 2)[0] = 1.2 + 0.03 x - 0.6 z + 0.02 x z
@@ -827,7 +830,7 @@ else:
 def test_remap_interpolates_a_checkpoint_onto_a_refined_mesh_exactly_for_bilinear_fields(tmp_path, ranks):
     # every field of the checkpoint (the BDF2 velocity and pressure levels, φ, ψ) set to a
     # bilinear function, which the tensor-grid interpolation reproduces exactly on a mesh with a
-    # refined window, split bed rows and a shorter domain; the grain integrals ∫ψ on both are
+    # refined window, split and graded bed rows and a shorter domain; the grain integrals ∫ψ on both are
     # the exact ones of their domains (the bookkeeping restarts from the new one)
     if ranks > 1 and MPIRUN is None:
         pytest.skip("no mpirun")
@@ -851,7 +854,8 @@ def test_refine_window_and_remap_are_checked(tmp_path):
     from continuum.errors import ParameterError
     for kw, name in (({"refine_window": (-50.0, 1.0)}, "refine_window"),
                      ({"refine_window": (2.0, 1.0)}, "refine_window"),
-                     ({"refine_window": (1.0, 2.0), "dx_window": 0.5}, "dx_window")):
+                     ({"refine_window": (1.0, 2.0), "dx_window": 0.5}, "dx_window"),
+                     ({"bed_growth": 1.0}, "bed_growth")):
         with pytest.raises(ParameterError, match=name):
             TwoPhaseSettings(**kw)
     from continuum.fem.twophase_run import build_parser, run_settings, start_from_error

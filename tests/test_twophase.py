@@ -9,8 +9,9 @@ from scipy import integrate
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
 from continuum.physics.twophase import (contact_points, distance_to_segments, front_tip,
-                                        graded_nodes, heaviside, heaviside_integral, layer_shear_rate, refine_window,
-                                        layer_velocity, profile_differences, zero_contour)
+                                        graded_nodes, graded_rows, heaviside, heaviside_integral,
+                                        layer_shear_rate, layer_velocity, profile_differences,
+                                        refine_window, zero_contour)
 
 RHEO = make_rheology("fractional", 0.41, 0.35, 0.38)
 THETA = math.radians(27.0)
@@ -85,6 +86,19 @@ def test_graded_nodes():
     fine = x >= -8.0 - 1e-12
     assert np.allclose(np.diff(x[fine]), 0.25)
     assert np.diff(x).max() <= 1.5 * 1.5 + 1e-12
+
+
+@pytest.mark.parametrize("growth", [1.05, 1.1, 1.5])
+def test_graded_rows_grow_by_at_most_the_factor_up_to_the_uniform_rows(growth):
+    z = graded_rows(0.3, 1.5, 0.05, 0.1, growth)
+    d = np.diff(z)
+    assert z[0] == 0.3 and z[-1] == 1.5 and np.all(d > 0)
+    r = np.concatenate([[d[0] / 0.05], d[1:] / d[:-1]])      # from the fine rows below z0
+    assert np.all(r <= growth * (1 + 1e-9)) and np.all(r >= 1 - 1e-12)
+    # then the uniform mesh's rows, exactly: nodes on the lattice 1.5 - 0.1 j
+    k = int(np.argmax(np.isclose(d, 0.1, rtol=1e-12, atol=0)))
+    assert np.allclose(d[k:], 0.1, rtol=1e-12, atol=0) and k < len(d)
+    assert np.allclose((1.5 - z[k:]) / 0.1, np.round((1.5 - z[k:]) / 0.1), atol=1e-9)
 
 
 def test_refine_window_grades_into_the_base_spacing():

@@ -92,7 +92,7 @@ from continuum.fem.solver import NewtonSolver, SolverOptions
 from continuum.front_case import FrontCase
 from continuum.physics import bagnold
 from continuum.physics.twophase import (cls_profile, contact_points, distance_to_segments, graded_nodes,
-                                        refine_window, zero_contour)
+                                        graded_rows, refine_window, zero_contour)
 from continuum.physics.twophase import heaviside as heaviside_np
 
 
@@ -142,6 +142,9 @@ class TwoPhaseSettings:
     escape_height: float = 0.3
     bed_refine: int = 2         # split the rows below bed_layer into this many (1: uniform)
     bed_layer: float = 0.3
+    bed_growth: float | None = None   # the rows above bed_layer grow by this factor per row up
+                                # to 1/nz (None: they jump from 1/(nz bed_refine) to 1/nz, and a
+                                # cell-based ε with them; measured: |u·n| = 0.13–0.19 c there)
     volume_correction: bool = True   # shift φ at each re-initialisation to the grain volume
                                      # the boundary fluxes give (the defect is reported)
     initial_alpha: float = 1.0  # initial shape: the seed's front with this α (1: finite tip)
@@ -176,6 +179,8 @@ class TwoPhaseSettings:
                                      f"({-self.length_up:g}, {self.length_down:g}) h_inf")
             if not 0.0 < self.dx_window <= self.dx_front:
                 raise ParameterError("dx_window", self.dx_window, f"(0, dx_front = {self.dx_front:g}] h_inf")
+        if self.bed_growth is not None and not 1.0 < self.bed_growth <= 2.0:
+            raise ParameterError("bed_growth", self.bed_growth, "(1, 2]")
         require_positive("bed_penalty", self.bed_penalty)
         require_positive("slip_eps", self.slip_eps)
         require_positive("escape_height", self.escape_height)
@@ -255,7 +260,10 @@ class TwoPhaseFront:
         if s.bed_refine > 1:   # rows below bed_layer split into bed_refine (the thin nose)
             nb = int(round(s.bed_layer * s.nz))
             fine = np.linspace(0.0, zs[nb], nb * s.bed_refine + 1)
-            zs = np.concatenate([fine, zs[nb + 1:]])
+            if s.bed_growth is None:
+                zs = np.concatenate([fine, zs[nb + 1:]])
+            else:
+                zs = np.concatenate([fine, graded_rows(zs[nb], s.height, fine[1], 1.0 / s.nz, s.bed_growth)[1:]])
             nzc = len(zs) - 1
         self.xs, self.zs = xs, zs
         msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([len(xs) - 1.0, float(nzc)])],

@@ -84,6 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="columns --dx-window wide over [XI_A, XI_B] (h_inf; the contact point's), "
                          "graded into --dx at 8%% per cell")
     ap.add_argument("--dx-window", type=float, default=0.0625)
+    ap.add_argument("--bed-growth", type=float, default=None,
+                    help="the rows above the bed's split rows grow by this factor per row (e.g. "
+                         "1.1) instead of jumping to 1/nz")
     ap.add_argument("--newton-rtol", type=float, default=1e-6,
                     help="Newton's relative residual tolerance per step (docs/front.md, 'Cost')")
     ap.add_argument("--lag", type=int, default=5,
@@ -372,11 +375,11 @@ def main(argv=None) -> int:
 PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "slip_ramp", "air_escape",
-               "bed_refine", "refine_window", "dx_window", "reinit_every", "reinit_keep_contact", "volume_correction",
+               "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every", "reinit_keep_contact", "volume_correction",
                "newton_rtol", "lag", "interface", "cls_eps", "cls_eps_abs", "cls_steps", "cls_rate", "cls_bed",
                "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
-OLD_DEFAULTS = {"refine_window": None, "dx_window": 0.0625, "slip_ramp": False, "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None, "cls_steps": 1,
+OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False, "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None, "cls_steps": 1,
                 "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
@@ -447,10 +450,11 @@ def write_budget(path, b: dict, col: dict) -> None:
 
 # what a run started from another's state (--start-from) must share with it: the mesh, the
 # interface's fields
-MESH_KEYS = ("froude", "nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "refine_window",
-             "dx_window", "interface", "h_inf")
+MESH_KEYS = ("froude", "nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "bed_growth",
+             "refine_window", "dx_window", "interface", "h_inf")
 # what --remap lets differ (the fields are interpolated; the domain must lie inside the old one)
-REMAP_KEYS = ("nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "refine_window", "dx_window")
+REMAP_KEYS = ("nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "bed_growth", "refine_window",
+              "dx_window")
 
 
 def start_from_error(a) -> str | None:
@@ -480,7 +484,7 @@ def settings_from_args(a) -> TwoPhaseSettings:
     """The solver's settings from the driver's parsed arguments (validated by TwoPhaseSettings)."""
     return TwoPhaseSettings(length_up=a.length_up, length_down=a.length_down, dx_front=a.dx, nz=a.nz,
                             dx_max=a.dx_max, contact_slip=a.contact_slip, bed_refine=a.bed_refine,
-                            dx_window=a.dx_window,
+                            dx_window=a.dx_window, bed_growth=a.bed_growth,
                             refine_window=None if a.refine_window is None else tuple(a.refine_window),
                             slip_zone=a.slip_zone, slip_friction=a.slip_friction,
                             slip_ramp=a.slip_ramp, air_escape=a.air_escape,

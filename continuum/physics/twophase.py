@@ -117,6 +117,30 @@ def graded_nodes(x0: float, x_fine: float, x1: float, dx: float, dx_max: float,
     return np.concatenate([[x0], out[::-1], fine])
 
 
+def graded_rows(z0: float, z1: float, dz0: float, dz: float, growth: float) -> np.ndarray:
+    """Nodes from z0 to z1: m rows dz0 g, ..., dz0 g^m with 1 < g <= growth and
+    dz/growth <= dz0 g^m <= dz (each row at most ``growth`` times the one below, up to dz), then
+    uniform rows of exactly dz to z1 (z1 - z0 a multiple of dz, as the layer's rows are: the upper
+    rows stay the uniform mesh's), for the smallest such m."""
+    from scipy.optimize import brentq
+    n_up = int(round((z1 - z0) / dz))
+    for m in range(1, 200):
+        for j in range(n_up - 1, 0, -1):        # the graded part ends at z1 - j dz
+            span = z1 - j * dz - z0
+            def total(g):
+                return dz0 * sum(g ** k for k in range(1, m + 1)) - span
+            if total(1.0) >= -1e-12:
+                continue                        # needs a larger span (a smaller j)
+            if total(growth) < 0.0:
+                break                           # the span is too large for m rows
+            g = brentq(total, 1.0, growth, xtol=1e-15)
+            if dz / growth <= dz0 * g ** m * (1.0 + 1e-12) and dz0 * g ** m <= dz * (1.0 + 1e-12):
+                graded = z0 + np.concatenate([[0.0], np.cumsum(dz0 * g ** np.arange(1, m + 1))])
+                graded[-1] = z1 - j * dz
+                return np.concatenate([graded, z1 - dz * np.arange(j - 1, -1, -1)])
+    raise ValueError(f"no grading from {dz0} to {dz} at <= {growth} in [{z0}, {z1}]")
+
+
 def refine_window(x: np.ndarray, a: float, b: float, dx_w: float, growth: float = 1.08) -> np.ndarray:
     """The nodes ``x`` with the window [a, b] at the spacing ``dx_w``, graded into x's own spacing.
 
