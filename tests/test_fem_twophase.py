@@ -738,6 +738,16 @@ def test_compare_of_two_runs_at_common_times_and_at_their_last_snapshots(tmp_pat
     last = compare_transients(tmp_path / "a", tmp_path / "b", last=True)
     assert len(last) == 1 and (last[0]["t_a"], last[0]["t_b"]) == (2.0, 5.0)
     assert last[0]["max_dH"] == pytest.approx(0.03) and last[0]["max_dalpha"] == 0.0
+    # a run on finer columns over a shorter range (a refined mesh): interpolated onto a's
+    # columns where it has them (H linear: exact), its tip from its own columns
+    (tmp_path / "c").mkdir()
+    with open(tmp_path / "c" / "transient_profiles.csv", "w") as f:
+        f.write("t,xi,h,alpha\n")
+        for x in np.linspace(0.25, 3.75, 57):
+            f.write(f"2.0,{x},{1.0 - x / 4.0 + 0.02},1.2\n")
+    fine = compare_transients(tmp_path / "a", tmp_path / "c")
+    assert len(fine) == 1 and fine[0]["max_dH"] == pytest.approx(0.02, abs=1e-12)
+    assert fine[0]["max_dalpha"] == pytest.approx(0.05, abs=1e-12)
 
 
 def test_contour_normal_velocity_is_the_flow_through_the_interface():

@@ -40,7 +40,7 @@ from continuum.fem.probes import Probe
 from continuum.fem.solver import SolverOptions, solve_with_halving
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
 from continuum.front_case import PHYSICS_FLAGS, FrontCase, add_physics_arguments
-from continuum.physics.twophase import grid_mode_amplitude, profile_differences
+from continuum.physics.twophase import front_tip, grid_mode_amplitude, profile_differences
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -603,7 +603,7 @@ def body_grid_mode(d, times, x_half) -> dict:
 
 
 def compare_transients(dir_a, dir_b, last: bool = False) -> list:
-    """Two runs on the same ξ columns (same mesh along ξ), at each common snapshot time:
+    """Two runs (on the same ξ columns, or B interpolated onto A's), at each common snapshot time:
     `physics.twophase.profile_differences` (max |ΔH| where H > 0.1, |Δα| where H > 0.2, tips).
     ``last``: each run's last snapshot only, whatever their times (two settled fronts, e.g. a
     parameter changed by --start-from)."""
@@ -626,8 +626,15 @@ def compare_transients(dir_a, dir_b, last: bool = False) -> list:
         xa, ha, aa = da["xi"][ia], da["h"][ia], da["alpha"][ia]
         xb, hb, ab = db["xi"][ib], db["h"][ib], db["alpha"][ib]
         if len(xa) != len(xb) or np.max(np.abs(xa - xb)) > 1e-9:
-            raise SystemExit(f"error: --compare needs the same ξ columns ({dir_a}, {dir_b})")
-        out.append({"t_a": float(t), "t_b": float(tb), **profile_differences(xa, ha, aa, hb, ab)})
+            # other columns (a refined run): B interpolated linearly onto A's columns within
+            # B's range (both are column integrals over cells: an O(Δξ²) difference); B's tip
+            # from its own columns
+            k = (xa >= xb.min()) & (xa <= xb.max())
+            r = profile_differences(xa[k], ha[k], aa[k], np.interp(xa[k], xb, hb), np.interp(xa[k], xb, ab))
+            r["tip_b"] = front_tip(xb, hb)
+        else:
+            r = profile_differences(xa, ha, aa, hb, ab)
+        out.append({"t_a": float(t), "t_b": float(tb), **r})
     return out
 
 
