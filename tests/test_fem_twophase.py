@@ -765,6 +765,7 @@ def test_contour_normal_velocity_is_the_flow_through_the_interface():
     r = tp.contour_normal_velocity()
     assert r["max"] == pytest.approx(0.2 + 0.1 * 0.875, rel=1e-12) and r["xi"] == pytest.approx(0.875)
     assert abs(r["z"] - 1.03) < 5e-3 and r["max_away"] == r["max"]    # no contact point
+    assert (r["xi_away"], r["z_away"]) == (r["xi"], r["z"])
     tp.u_ls.interpolate(lambda x: np.vstack([0.3 + 0.0 * x[0], 0.0 * x[0]]))
     assert tp.contour_normal_velocity()["max"] < 1e-14
 

@@ -973,7 +973,7 @@ class TwoPhaseFront:
         own speed (`interface_speed`) can vanish while u·n does not, where the compression holds
         the contour against the flow. Returns the largest |u·n|/c and its point, and the largest
         farther than ``away`` (h∞) from every contact point (the surface without the contact
-        line)."""
+        line), with its point."""
         xyz, cells = self._q1_geometry()
         f = (self.psi.x.array - 0.5) if self.conservative else self.phi.x.array
         fc = f[cells]
@@ -988,7 +988,7 @@ class TwoPhaseFront:
                     normals.append((-d[1] / L, d[0] / L))
                     owners.append(k)
         best = (0.0, float("nan"), float("nan"))
-        best_away = 0.0
+        best_away = (0.0, float("nan"), float("nan"))
         cps = self.contact_points()
         if mids:
             m = np.asarray(mids)
@@ -1001,11 +1001,13 @@ class TwoPhaseFront:
             far = np.ones(len(m), dtype=bool)
             for xc in cps:
                 far &= np.hypot(m[:, 0] - xc, m[:, 1]) > away
-            best_away = float(un[far].max()) if far.any() else 0.0
-        allb = self.comm.allgather(best)
-        top = max(allb, key=lambda r: r[0])
+            if far.any():
+                i = np.nonzero(far)[0][int(np.argmax(un[far]))]
+                best_away = (float(un[i]), float(m[i, 0]), float(m[i, 1]))
+        top = max(self.comm.allgather(best), key=lambda r: r[0])
+        top_away = max(self.comm.allgather(best_away), key=lambda r: r[0])
         return {"max": top[0], "xi": top[1], "z": top[2],
-                "max_away": self.comm.allreduce(best_away, op=MPI.MAX)}
+                "max_away": top_away[0], "xi_away": top_away[1], "z_away": top_away[2]}
 
     def contact_points(self) -> np.ndarray:
         """The wet/dry transitions of φ along the bed (all ranks' nodes; collective), ascending:

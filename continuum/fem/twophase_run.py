@@ -403,6 +403,7 @@ def history_row(tp, n, dt, halvings, rep, rate, wall) -> dict:
     un = tp.contour_normal_velocity()
     row["un_max"], row["un_max_away"] = un["max"], un["max_away"]
     row["un_xi"], row["un_z"] = un["xi"], un["z"]
+    row["un_xi_away"], row["un_z_away"] = un["xi_away"], un["z_away"]
     if tp.conservative:
         row["psi_min"], row["psi_max"] = tp.psi_bounds()
         row["mist"] = tp.mist()
