@@ -305,7 +305,8 @@ def test_fixed_width_compression_gives_the_tanh_profile_across_a_jump_in_the_row
         tp.psi.x.array[:] = np.clip(0.5 + (1.0 - z) / 0.4, 0.0, 1.0)
         v0 = tp.volume()
         tp.compress(1200, dtau=0.05)      # the runs' Δτ = dt (0.2 oscillates on the 0.05 rows)
-        assert abs(tp.volume() - v0) < 1e-13
+        # conservative to round-off: 1200 solves (1.6e-13 measured on DOLFINx 0.9)
+        assert abs(tp.volume() - v0) < 1e-12
         z0 = optimize.brentq(lambda z0: integrate.quad(lambda zz: float(cls_profile(z0 - zz, 0.05)), 0.0, 1.5,
                                                        points=[z0], epsabs=1e-14)[0] - v0, 0.9, 1.1, xtol=1e-14)
         errs[eps_abs] = np.abs(tp.psi.x.array - cls_profile(z0 - z, 0.05)).max()
@@ -851,7 +852,8 @@ def test_remap_interpolates_a_checkpoint_onto_a_refined_mesh_exactly_for_bilinea
     p = subprocess.run(prefix + [sys.executable, str(script), str(tmp_path)], env=ENV,
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]
-    r = json.loads(p.stdout.strip().splitlines()[-1])
+    # the last JSON line (PETSc may print its unused-options warning after it, on DOLFINx 0.9)
+    r = json.loads([ln for ln in p.stdout.strip().splitlines() if ln.startswith("{")][-1])
     na, nb, za, zb = r["cells"]
     assert nb > na and zb > za                   # the remap is onto a different, finer mesh
     # exact up to the checkpoint's keys, coordinates rounded to 9 decimals: |∇f| 5e-10 per axis
@@ -893,6 +895,12 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
     import time
     if ranks > 1 and MPIRUN is None:
         pytest.skip("no mpirun")
+    if sig == "SIGINT":
+        version = subprocess.run([MPIRUN, "--version"], capture_output=True, text=True).stdout
+        if "Open MPI" not in version or "Open MPI) 4." not in version:
+            # Open MPI 5's prterun (Debian 13) kills the ranks on SIGINT at once, whatever
+            # odls_base_sigkill_timeout says (measured): there SIGUSR1 is the way to stop
+            pytest.skip(f"SIGINT's grace period is Open MPI 4's ({version.splitlines()[0] if version else '?'})")
     script = os.path.join(REPO, "validation", "front_twophase.py")
     cmd = [sys.executable, script, "--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
            "--snap", "100", "--t-end", "100", "--checkpoint-every", "0", "--out", str(tmp_path)]
