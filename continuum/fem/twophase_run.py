@@ -254,8 +254,9 @@ def main(argv=None) -> int:
     for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1):
         signal.signal(sig, _stop)
     if rank0 and comm.size > 1:
-        print("to stop with a checkpoint: kill -USR1 <mpirun's pid> (Ctrl-C needs "
-              "OMPI_MCA_odls_base_sigkill_timeout=30 in mpirun's environment)", flush=True)
+        print("to stop with a checkpoint: kill -USR1 <mpirun's pid> (Open MPI 4: Ctrl-C needs "
+              "OMPI_MCA_odls_base_sigkill_timeout=30 in mpirun's environment; Open MPI 5 kills at once)",
+              flush=True)
     while tp.t < a.t_end - 1e-12:
         n += 1
         dt_nom = min(dt_nom * 1.2, a.dt_max) if n > 1 else dt_nom
