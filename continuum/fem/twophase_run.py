@@ -376,12 +376,13 @@ def main(argv=None) -> int:
 PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
 RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_air", "rho_air", "eps",
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "slip_ramp", "air_escape",
-               "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every", "reinit_keep_contact", "volume_correction",
-               "newton_rtol", "lag", "interface", "cls_eps", "cls_eps_abs", "cls_steps", "cls_rate", "cls_bed",
-               "cls_band", *PHYSICS)
+               "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
+               "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
+               "cls_eps_abs", "cls_steps", "cls_rate", "cls_bed", "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
-OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False, "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None, "cls_steps": 1,
-                "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
+OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False,
+                "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
+                "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
 def history_row(tp, n, dt, halvings, rep, rate, wall) -> dict:
