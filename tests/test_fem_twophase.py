@@ -923,3 +923,20 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
     assert summ["failure"].startswith(f"interrupted ({'SIGTERM' if sig == 'SIGINT' else sig})")
     assert ck["front"]["t"] == summ["t"] and ck["loop"]["n"] == summ["steps"] >= 10
     assert ck["ranks"] == ranks and 0 < summ["t"] < 100
+
+
+def test_boundary_budget_splits_the_transports_boundary_flux():
+    # the conservative front's initial state, advected by its initial velocity: the budget by
+    # boundary and direction sums to the transport's own boundary flux (ψ_n = ψ), grains leave
+    # upstream along the bed (the bed moves at -c) and enter above it, and the light fluid's part
+    # of the inflow brings in ψ's tail above z = 1
+    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5,
+                                              nz=8, interface="conservative"))
+    tp.initial_state()
+    tp.u_ls.interpolate(tp.U.sub(0))
+    tp.psi_n.x.array[:] = tp.psi.x.array
+    b = tp.boundary_budget()
+    assert sum(b.values()) == pytest.approx(tp.transport_flux(), abs=1e-14)
+    assert b["in_grain_out"] > 0.05 and b["in_grain_in"] < -0.05 and b["in_air_in"] < -1e-3
+    assert b["bed_out"] == 0.0 and b["down_in"] == 0.0

@@ -336,6 +336,8 @@ def main(argv=None) -> int:
         "theory_H_at_inflow": h_inflow,
         "started_from": a.start_from,
         "remap_volume_change": getattr(tp, "remap_volume_change", None),
+        # where the grains enter and leave (the light fluid's inflow carries ψ's tail: docs/front.md)
+        "boundary_budget": tp.boundary_budget() if tp.conservative else None,
         # the criterion's max |q| over the wet columns, and where the nose is left out
         "column_flux": {"max_abs": float(np.abs(col["q"][wet]).max()),
                         "spread_H_gt_0.1": float(np.ptp(col["q"][col["h"] > 0.1])),
