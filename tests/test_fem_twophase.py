@@ -844,8 +844,7 @@ def test_remap_interpolates_a_checkpoint_onto_a_refined_mesh_exactly_for_bilinea
     # bilinear function, which the tensor-grid interpolation reproduces exactly on a mesh with a
     # refined window, split and graded bed rows and a shorter domain; the grain integrals ∫ψ on both are
     # the exact ones of their domains (the bookkeeping restarts from the new one)
-    if ranks > 1 and MPIRUN is None:
-        pytest.skip("no mpirun")
+    assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
     script = tmp_path / "remap.py"
     script.write_text(REMAP_SCRIPT)
     prefix = [MPIRUN, "-n", str(ranks)] if ranks > 1 else []
@@ -890,17 +889,14 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
     # SIGINT to mpirun reaches the ranks as SIGTERM, then SIGKILL after OpenMPI's
     # odls_base_sigkill_timeout (1 s by default: a step is longer, and the final checkpoint was
     # lost at Fr 3); SIGUSR1 is forwarded as it is. Either way the run stops after its step,
-    # writes the checkpoint and the summary of that state, and exits 1
+    # writes the checkpoint and the summary of that state, and exits 1. Open MPI 5's prterun
+    # (Debian 13) kills the ranks on SIGINT at once, whatever odls_base_sigkill_timeout says
+    # (measured; README): there the test checks that documented behaviour instead
     import signal
-    import time
-    if ranks > 1 and MPIRUN is None:
-        pytest.skip("no mpirun")
+    assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
+    grace = True
     if sig == "SIGINT":
-        version = subprocess.run([MPIRUN, "--version"], capture_output=True, text=True).stdout
-        if "Open MPI" not in version or "Open MPI) 4." not in version:
-            # Open MPI 5's prterun (Debian 13) kills the ranks on SIGINT at once, whatever
-            # odls_base_sigkill_timeout says (measured): there SIGUSR1 is the way to stop
-            pytest.skip(f"SIGINT's grace period is Open MPI 4's ({version.splitlines()[0] if version else '?'})")
+        grace = "Open MPI) 4." in subprocess.run([MPIRUN, "--version"], capture_output=True, text=True).stdout
     script = os.path.join(REPO, "validation", "front_twophase.py")
     cmd = [sys.executable, script, "--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
            "--snap", "100", "--t-end", "100", "--checkpoint-every", "0", "--out", str(tmp_path)]
@@ -917,6 +913,9 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
     finally:                                  # a stuck run must not outlive the test
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGKILL)
+    if not grace:
+        assert p.returncode != 0 and not (tmp_path / "summary.json").exists()
+        return
     assert p.returncode == 1, err[-2000:]
     summ = json.loads((tmp_path / "summary.json").read_text())
     ck = json.loads((tmp_path / "checkpoint.json").read_text())
