@@ -539,11 +539,12 @@ class TwoPhaseFront:
         self.cls_b = compat.create_vector(self.cls_L)
         self.cls_ksp = ksp_of(self.cls_A)
         self.cls_flux_form = compat.form(boundary(0.5 * (self.psi + self.psi_n)))
-        # the same flux split by boundary and direction, on the current ψ (`boundary_budget`)
-        self.boundary_forms = {}
+        # the same flux split by boundary and direction, on the current ψ (`boundary_budget`;
+        # compiled there, on first use: a run asks for it once)
+        self._boundary_exprs = {}
         for name, tag in self.tags.items():
-            self.boundary_forms[f"{name}_out"] = compat.form(un_out * self.psi * ds(tag))
-            self.boundary_forms[f"{name}_in"] = compat.form(un_in * inflow_value.get(tag, zero) * ds(tag))
+            self._boundary_exprs[f"{name}_out"] = un_out * self.psi * ds(tag)
+            self._boundary_exprs[f"{name}_in"] = un_in * inflow_value.get(tag, zero) * ds(tag)
         # the column budget (`column_budget`): the step's equations tested with Q1 functions,
         # piece by piece, on the transport's own result ψ_t
         self.psi_t, self.psi_k = fem.Function(L), fem.Function(L)
@@ -665,7 +666,9 @@ class TwoPhaseFront:
         light fluid's part of the inflow, ``in_air``, brings the ψ profile's tail above z = 1
         with the light fluid's free velocity). Collective; the sum is `transport_flux` when
         ψ_n = ψ."""
-        return {k: self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) for k, f in self.boundary_forms.items()}
+        if not hasattr(self, "_boundary_forms"):
+            self._boundary_forms = {k: compat.form(e) for k, e in self._boundary_exprs.items()}
+        return {k: self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) for k, f in self._boundary_forms.items()}
 
     def transport_flux(self) -> float:
         """Grain volume leaving Ω per unit time in the last conservative transport step,
