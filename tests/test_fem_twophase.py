@@ -354,9 +354,14 @@ def test_conservative_interface_settings_are_checked():
     from continuum.errors import ParameterError
     for kw, name in (({"interface": "vof"}, "interface"), ({"cls_eps": 0.0}, "cls_eps"),
                      ({"cls_bed": -1.0}, "cls_bed"), ({"cls_steps": -1}, "cls_steps"),
-                     ({"interface": "conservative", "reinit_keep_contact": 0.5}, "reinit_keep_contact")):
+                     ({"interface": "conservative", "reinit_keep_contact": 0.5}, "reinit_keep_contact"),
+                     ({"inflow_psi": "exact"}, "inflow_psi")):
         with pytest.raises(ParameterError, match=name):
             TwoPhaseSettings(**kw)
+    # the inflow splits at z = 1 into the grains' and the light fluid's facets: a row must be there
+    with pytest.raises(ParameterError, match="nz = 3: valid range is integers for which z = 1"):
+        TwoPhaseFront(FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3),
+                      TwoPhaseSettings(nz=3, height=1.6, bed_refine=1))
 
 
 @pytest.mark.mpi
@@ -924,18 +929,44 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
     assert ck["ranks"] == ranks and 0 < summ["t"] < 100
 
 
-def test_boundary_budget_splits_the_transports_boundary_flux():
-    # the conservative front's initial state, advected by its initial velocity: the budget by
-    # boundary and direction sums to the transport's own boundary flux (ψ_n = ψ), grains leave
-    # upstream along the bed (the bed moves at -c) and enter above it, and the light fluid's part
-    # of the inflow brings in ψ's tail above z = 1
+def _initial_budget(nz, inflow_psi):
+    # the conservative front's initial state advected by its initial velocity (ψ_n = ψ)
     case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
     tp = TwoPhaseFront(case, TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5,
-                                              nz=8, interface="conservative"))
+                                              nz=nz, interface="conservative", inflow_psi=inflow_psi))
     tp.initial_state()
     tp.u_ls.interpolate(tp.U.sub(0))
     tp.psi_n.x.array[:] = tp.psi.x.array
-    b = tp.boundary_budget()
+    return tp, tp.boundary_budget()
+
+
+def test_boundary_budget_splits_the_transports_boundary_flux():
+    # the budget by boundary and direction sums to the transport's own boundary flux, grains
+    # leave upstream along the bed (the bed moves at -c) and enter above it, and with the
+    # interface's tanh profile as the inflow value the light fluid's part of the inflow
+    # brings in ψ's tail above z = 1
+    tp, b = _initial_budget(8, "tanh")
     assert sum(b.values()) == pytest.approx(tp.transport_flux(), abs=1e-14)
     assert b["in_grain_out"] > 0.05 and b["in_grain_in"] < -0.05 and b["in_air_in"] < -1e-3
     assert b["bed_out"] == 0.0 and b["down_in"] == 0.0
+
+
+def test_sharp_inflow_brings_the_bagnold_flux():
+    # with the sharp inflow value (1 below z = 1, 0 above) the grains carried in are the
+    # Bagnold inflow's, ∫(u_B - c)⁺ dz by quadrature of the exact profile, to the Q2
+    # interpolation error of u (second order: 1.0e-3 at nz = 8, 2.4e-4 at 16, measured), and
+    # none through the light fluid; the tanh value misses it by 13% and 6.5% (its tail below
+    # z = 1, where the grains enter)
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+    err = {}
+    for nz in (8, 16):
+        for mode in ("sharp", "tanh"):
+            tp, b = _initial_budget(nz, mode)
+            f = lambda z: float(tp.bagnold_u(np.array([z]))[0])   # noqa: E731
+            exact_in = -quad(f, brentq(f, 1e-6, 1.0), 1.0)[0]
+            err[nz, mode] = abs(b["in_grain_in"] / exact_in - 1.0)
+            if mode == "sharp":
+                assert b["in_air_in"] == 0.0
+    assert err[8, "sharp"] < 1.5e-3 and err[8, "sharp"] / err[16, "sharp"] > 3.5
+    assert err[8, "tanh"] > 0.1 and err[16, "tanh"] > 0.05

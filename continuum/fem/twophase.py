@@ -153,6 +153,12 @@ class TwoPhaseSettings:
                                  # conservation form and sharpened by (C) (module docstring)
     cls_eps: float = 0.5         # ε of (C) in cells along the normal
     cls_eps_abs: float | None = None   # ε of (C) in h∞, the same everywhere (None: cls_eps cells)
+    inflow_psi: str = "sharp"    # ψ carried in through the inflow (conservative interface):
+                                 # "sharp", 1 below z = 1 and 0 above, so that the grains' inflow
+                                 # is the Bagnold flux exactly whatever the light fluid does there;
+                                 # "tanh", the flat interface's profile on the whole inflow, whose
+                                 # tail above z = 1 the light fluid's free velocity carries in
+                                 # (a grain source: 1.35e-3 h∞ sqrt(g h∞) at Fr 0.5, measured)
     cls_rate: float = 1.0        # pseudo-time of (C) per unit time: Δτ = cls_rate dt per step
     cls_steps: int = 1           # compression steps after each flow step
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
@@ -198,6 +204,8 @@ class TwoPhaseSettings:
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact, "[0, inf) h_inf")
         if self.interface not in ("levelset", "conservative"):
             raise ParameterError("interface", self.interface, "levelset or conservative")
+        if self.inflow_psi not in ("sharp", "tanh"):
+            raise ParameterError("inflow_psi", self.inflow_psi, "sharp or tanh")
         require_positive("cls_eps", self.cls_eps)
         if self.cls_eps_abs is not None:
             require_positive("cls_eps_abs", self.cls_eps_abs)
@@ -265,6 +273,9 @@ class TwoPhaseFront:
             else:
                 zs = np.concatenate([fine, graded_rows(zs[nb], s.height, fine[1], 1.0 / s.nz, s.bed_growth)[1:]])
             nzc = len(zs) - 1
+        if not np.isclose(zs, 1.0, atol=1e-12).any():
+            # the inflow's facets split at z = 1 into the grains' and the light fluid's
+            raise ParameterError("nz", s.nz, "integers for which z = 1 is a row of the mesh")
         self.xs, self.zs = xs, zs
         msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([len(xs) - 1.0, float(nzc)])],
                                     [len(xs) - 1, nzc], mesh.CellType.quadrilateral)
@@ -516,9 +527,13 @@ class TwoPhaseFront:
         hcell = ufl.CellDiameter(msh)
         unorm = ufl.sqrt(ufl.dot(u, u) + 1e-12)
         tau = 1.0 / ufl.sqrt((2.0 / dt) ** 2 + (2.0 * unorm / hcell) ** 2)
-        g_up = 0.5 * (1.0 + ufl.tanh(0.5 * (1.0 - x[1]) / self.eps0))
         zero = 0.0 * x[1]
-        inflow_value = {self.tags["in_grain"]: g_up, self.tags["in_air"]: g_up}
+        if s.inflow_psi == "sharp":
+            # the inflow's facets split at z = 1: grains below, light fluid above
+            inflow_value = {self.tags["in_grain"]: 1.0 + zero, self.tags["in_air"]: zero}
+        else:
+            g_up = 0.5 * (1.0 + ufl.tanh(0.5 * (1.0 - x[1]) / self.eps0))
+            inflow_value = {self.tags["in_grain"]: g_up, self.tags["in_air"]: g_up}
         un = ufl.dot(u, n)
         un_out, un_in = 0.5 * (un + abs(un)), 0.5 * (un - abs(un))
         # one quadrature rule for the scheme's boundary flux and its bookkeeping, so that the

@@ -98,6 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--cls-eps", type=float, default=0.5, help="ε of the compression, in cells along n")
     ap.add_argument("--cls-eps-abs", type=float, default=None,
                     help="ε of the compression in h_inf, the same everywhere (instead of --cls-eps)")
+    ap.add_argument("--inflow-psi", choices=("sharp", "tanh"), default="sharp",
+                    help="grain fraction carried in upstream (conservative interface): sharp, 1 below "
+                         "z = h_inf and 0 above (the Bagnold flux exactly); tanh, the interface's profile")
     ap.add_argument("--cls-steps", type=int, default=1, help="compression steps per time step")
     ap.add_argument("--cls-rate", type=float, default=1.0,
                     help="compression pseudo-time per unit time (pseudo-step = rate x dt)")
@@ -380,10 +383,11 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "slip_ramp", "air_escape",
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
-               "cls_eps_abs", "cls_steps", "cls_rate", "cls_bed", "cls_band", *PHYSICS)
+               "cls_eps_abs", "inflow_psi", "cls_steps", "cls_rate", "cls_bed", "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False,
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
+                "inflow_psi": "tanh",
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
@@ -496,7 +500,8 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             volume_correction=a.volume_correction,
                             reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
                             eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
-                            cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
+                            cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
+                            inflow_psi=a.inflow_psi, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                             cls_bed=a.cls_bed, cls_band=a.cls_band)
 
 
