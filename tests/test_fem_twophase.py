@@ -951,6 +951,26 @@ def test_boundary_budget_splits_the_transports_boundary_flux():
     assert b["bed_out"] == 0.0 and b["down_in"] == 0.0
 
 
+def test_level_set_volume_bookkeeping_takes_the_inflow_grains_below_z_1():
+    # the level set's V_target follows ∫ H(φ) u·n except on the inflow, where with the sharp
+    # value it is ∫_0^1 u·n: with the Dirichlet Bagnold profile exactly -Σ Simpson(u_B - c)
+    # over the rows below z = 1 (the Q2 interpolant's integral), i.e. the Bagnold net flux, 0,
+    # to the interpolation error. With H(φ) the tails above and below z = 1 count (initial
+    # state at Fr 2: 2.9e-3 against 4.3e-5; 8.4e-3 on the main job's last state, measured)
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    flux = {}
+    for mode in ("sharp", "tanh"):
+        tp = TwoPhaseFront(case, TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0,
+                                                  dx_front=0.5, nz=8, inflow_psi=mode))
+        tp.initial_state()
+        flux[mode] = tp.boundary_flux()
+    z = tp.zs[tp.zs <= 1.0 + 1e-12]
+    a, b = z[:-1], z[1:]
+    simpson = (b - a) / 6.0 * (tp.bagnold_u(a) + 4.0 * tp.bagnold_u(0.5 * (a + b)) + tp.bagnold_u(b))
+    assert flux["sharp"] == pytest.approx(-simpson.sum(), abs=1e-13)
+    assert abs(flux["sharp"]) < 1e-4 and flux["tanh"] > 2e-3
+
+
 def test_sharp_inflow_brings_the_bagnold_flux():
     # with the sharp inflow value (1 below z = 1, 0 above) the grains carried in are the
     # Bagnold inflow's, ∫(u_B - c)⁺ dz by quadrature of the exact profile, to the Q2

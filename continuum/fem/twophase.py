@@ -153,12 +153,14 @@ class TwoPhaseSettings:
                                  # conservation form and sharpened by (C) (module docstring)
     cls_eps: float = 0.5         # ε of (C) in cells along the normal
     cls_eps_abs: float | None = None   # ε of (C) in h∞, the same everywhere (None: cls_eps cells)
-    inflow_psi: str = "sharp"    # ψ carried in through the inflow (conservative interface):
-                                 # "sharp", 1 below z = 1 and 0 above, so that the grains' inflow
-                                 # is the Bagnold flux exactly whatever the light fluid does there;
-                                 # "tanh", the flat interface's profile on the whole inflow, whose
-                                 # tail above z = 1 the light fluid's free velocity carries in
-                                 # (a grain source: 1.35e-3 h∞ sqrt(g h∞) at Fr 0.5, measured)
+    inflow_psi: str = "sharp"    # the grain fraction of the inflow, in the conservative
+                                 # transport's inflow value and in the level set's volume
+                                 # bookkeeping: "sharp", 1 below z = 1 and 0 above, so that the
+                                 # grains' inflow is the Bagnold flux whatever the light fluid does
+                                 # there; "tanh", the interface's own profile (ψ's tanh, H(φ)) on
+                                 # the whole inflow, whose tails the light fluid's and the grains'
+                                 # velocities carry (a grain source of 1.35e-3 h∞ sqrt(g h∞) at
+                                 # Fr 0.5, a sink of 4.3e-3 at Fr 2: measured)
     cls_rate: float = 1.0        # pseudo-time of (C) per unit time: Δτ = cls_rate dt per step
     cls_steps: int = 1           # compression steps after each flow step
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
@@ -513,7 +515,18 @@ class TwoPhaseFront:
         if not self.conservative:      # dV/dδ of the volume correction
             self.band_form = compat.form(ufl.derivative(self.H, self.phi, compat.constant(msh, 1.0)) * dxq)
         u_flow = ufl.split(self.U)[0]
-        self.flux_form = compat.form(self.H * ufl.dot(u_flow, n) * ufl.ds)          # grains out
+        un_flow = ufl.dot(u_flow, n)
+        if self.s.inflow_psi == "sharp" and not self.layer:
+            # grains out: H u·n, except on the inflow, where the grains are those below z = 1
+            # (H's tail above it moves with the light fluid, below it with the grains, and the
+            # volume correction would follow their difference: 8.4e-3 h∞² per unit time lost at
+            # Fr 2, measured on the main job's last state)
+            t = self.tags
+            self.flux_form = compat.form(
+                self.H * un_flow * (self.ds(t["bed"]) + self.ds(t["top"]) + self.ds(t["down"]))
+                + un_flow * self.ds(t["in_grain"]))
+        else:
+            self.flux_form = compat.form(self.H * un_flow * ufl.ds)          # grains out
 
     def _cls_forms(self, ksp_of):
         """The conservative interface's transport (2c) and compression (C) forms, and the
@@ -528,8 +541,9 @@ class TwoPhaseFront:
         unorm = ufl.sqrt(ufl.dot(u, u) + 1e-12)
         tau = 1.0 / ufl.sqrt((2.0 / dt) ** 2 + (2.0 * unorm / hcell) ** 2)
         zero = 0.0 * x[1]
-        if s.inflow_psi == "sharp":
-            # the inflow's facets split at z = 1: grains below, light fluid above
+        if s.inflow_psi == "sharp" and not self.layer:
+            # the inflow's facets split at z = 1: grains below, light fluid above (the layer's
+            # ends, lab frame, are one boundary over the whole height: the profile there)
             inflow_value = {self.tags["in_grain"]: 1.0 + zero, self.tags["in_air"]: zero}
         else:
             g_up = 0.5 * (1.0 + ufl.tanh(0.5 * (1.0 - x[1]) / self.eps0))
