@@ -990,3 +990,16 @@ def test_sharp_inflow_brings_the_bagnold_flux():
                 assert b["in_air_in"] == 0.0
     assert err[8, "sharp"] < 1.5e-3 and err[8, "sharp"] / err[16, "sharp"] > 3.5
     assert err[8, "tanh"] > 0.1 and err[16, "tanh"] > 0.05
+
+def test_end_state_label_names_the_failed_criteria():
+    from continuum.fem.twophase_run import state_suffix
+    crit = {"interface_speed": True, "column_flux": True, "volume": True, "normal_velocity": True}
+    assert state_suffix({"steady": True, "criteria": crit, "failure": None}) == ""
+    crit["normal_velocity"] = False
+    assert state_suffix({"steady": False, "criteria": crit, "failure": None, "last": {"un_max": 0.1159}}) == \
+        " (stationary, not steady: |u·n| = 0.12 c on the contour)"
+    crit["interface_speed"] = False
+    assert state_suffix({"steady": False, "criteria": crit, "failure": None}) == " (transient, not a steady state)"
+    crit["interface_speed"] = True
+    assert state_suffix({"steady": False, "criteria": crit, "failure": "interrupted (SIGTERM)"}) == \
+        " (transient, not a steady state)"

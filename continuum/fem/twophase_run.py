@@ -21,7 +21,8 @@ Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; wri
 h(ξ) and α(ξ) (front_profile.csv) and summary.json with the steady-state criteria of the
 moving-layer issue: the interface's speed and the flow through it (max |u·n| on the contour)
 both below 1e-3 c, the column flux uniform to 1e-3 c h∞, the volume conserved to 0.1%; `steady`
-is false unless all hold. An unsteady end state is labelled so.
+is false unless all hold. An unsteady end state is labelled so: "stationary" with the criteria
+it fails when the interface has stopped, else "transient".
 """
 from __future__ import annotations
 
@@ -158,7 +159,7 @@ def main(argv=None) -> int:
     if a.reuse:
         summ = json.load(open(os.path.join(a.out, "summary.json")))
         case = case_from_summary(summ)
-        summ["comparison"] = compare(a.out, case, summ["steady"])
+        summ["comparison"] = compare(a.out, case, state_suffix(summ))
         json.dump(summ, open(os.path.join(a.out, "summary.json"), "w"), indent=1, default=float)
         print(json.dumps(summ["comparison"], indent=1))
         return 0
@@ -370,8 +371,8 @@ def main(argv=None) -> int:
                 f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
         if budget is not None:
             write_budget(os.path.join(a.out, "column_budget.csv"), budget, col)
-        _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, summary["steady"])
-        summary["comparison"] = compare(a.out, case, summary["steady"])
+        _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, state_suffix(summary))
+        summary["comparison"] = compare(a.out, case, state_suffix(summary))
         with open(os.path.join(a.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=1, default=float)
         print(json.dumps({k: summary[k] for k in ("steady", "failure", "t", "steps", "dofs", "wall_time_s")}))
@@ -648,13 +649,30 @@ def compare_transients(dir_a, dir_b, last: bool = False) -> list:
     return out
 
 
-def compare(out, case: FrontCase, steady: bool) -> dict:
+def state_suffix(summary: dict) -> str:
+    """What the figures' titles say about the end state: nothing if it is steady; "stationary"
+    with the criteria it fails if the interface has stopped (a diffuse contour can stand still
+    while the flow crosses it, held by the compression); else "transient"."""
+    if summary.get("steady"):
+        return ""
+    crit = summary.get("criteria") or {}
+    fails = [k for k, ok in crit.items() if not ok]
+    if summary.get("failure") is None and crit.get("interface_speed") and fails:
+        un = (summary.get("last") or {}).get("un_max")
+        names = [f"|u·n| = {un:.2g} c on the contour" if k == "normal_velocity" and un is not None
+                 else k.replace("_", " ") for k in fails]
+        return " (stationary, not steady: " + ", ".join(names) + ")"
+    return " (transient, not a steady state)"
+
+
+def compare(out, case: FrontCase, suffix: str) -> dict:
     """H(ξ/h∞) and α(ξ) of front_profile.csv against the seed's fronts (α = 1, 5/4) at the
     simulated Fr, aligned at H = 1/2: RMS over 0.1 < H < 0.95 and the 0.2-0.8 front lengths
-    (`travelling.compare_with_theory`); writes front_comparison.png."""
+    (`travelling.compare_with_theory`); writes front_comparison.png. ``suffix``: the end
+    state's label (`state_suffix`)."""
     data = np.genfromtxt(os.path.join(out, "front_profile.csv"), delimiter=",", names=True)
     x, H, al = data["xi"] / case.h, data["h"] / case.h, data["alpha"]
-    label = "two-phase μ(I)" + ("" if steady else " (transient)")
+    label = "two-phase μ(I)" + suffix
     return comparison_figure(os.path.join(out, "front_comparison.png"), x, H, al, case, label)
 
 
@@ -700,7 +718,7 @@ def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None) -
     return res
 
 
-def _figure(path, xg, zg, snaps, c, steady):
+def _figure(path, xg, zg, snaps, c, suffix):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -713,7 +731,7 @@ def _figure(path, xg, zg, snaps, c, steady):
         m = ax.pcolormesh(xg, zg, u[..., 0] + c, cmap="RdBu_r", vmin=-2 * c, vmax=2 * c, shading="auto")
         ax.contour(xg, zg, ph, [0.0], colors="k")
         ax.streamplot(xg, zg, u[..., 0], u[..., 1], density=1.0, color="0.3", linewidth=0.5)
-        ax.set_title(f"t = {t:.1f} h∞/√(g h∞)" + ("" if steady else " (transient, not a steady state)"))
+        ax.set_title(f"t = {t:.1f} h∞/√(g h∞)" + suffix)
         ax.set_aspect(2.0)
         ax.set_ylabel("z / h∞")
         plt.colorbar(m, ax=ax, label="lab-frame u / √(g h∞)")
@@ -736,8 +754,7 @@ def _figure(path, xg, zg, snaps, c, steady):
     ax.set_aspect(1.0)
     ax.set_xlabel("ξ / h∞")
     ax.set_ylabel("z / h∞")
-    ax.set_title(f"head at t = {t:.1f}" + ("" if steady else " (transient, not a steady state)")
-                 + "; streamlines in the front's frame")
+    ax.set_title(f"head at t = {t:.1f}" + suffix + "; streamlines in the front's frame")
     plt.colorbar(m, ax=ax, label="lab-frame u / √(g h∞)")
     fig.tight_layout()
     fig.savefig(os.path.join(os.path.dirname(path), "tip.png"), dpi=100)
