@@ -359,9 +359,18 @@ def test_conservative_interface_settings_are_checked():
         with pytest.raises(ParameterError, match=name):
             TwoPhaseSettings(**kw)
     # the inflow splits at z = 1 into the grains' and the light fluid's facets: a row must be there
+    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
     with pytest.raises(ParameterError, match="nz = 3: valid range is integers for which z = 1"):
-        TwoPhaseFront(FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3),
-                      TwoPhaseSettings(nz=3, height=1.6, bed_refine=1))
+        TwoPhaseFront(case, TwoPhaseSettings(nz=3, height=1.6, bed_refine=1))
+    # graded rows end below z = 1: from 0.025 at 1.1 per row they cannot (they reach 0.1 at 1.17)
+    with pytest.raises(ParameterError, match="bed_growth = 1.1: valid range is .* below z = 1"):
+        TwoPhaseFront(case, TwoPhaseSettings(nz=10, bed_refine=4, bed_growth=1.1))
+    # at 1.15 they can, and every inflow facet is then the grains' or the light fluid's
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_up=4.0, length_down=4.0, refine_up=2.0, dx_front=0.5,
+                                              nz=10, bed_refine=4, bed_growth=1.15))
+    assert np.isclose(tp.zs, 1.0, rtol=0, atol=1e-12).sum() == 1
+    n_in = tp.comm.allreduce(len(tp.facets["in_grain"]) + len(tp.facets["in_air"]))
+    assert n_in == len(tp.zs) - 1
 
 
 @pytest.mark.mpi
@@ -824,10 +833,10 @@ fill(a)
 a.V_target = a.volume()
 a.save_checkpoint(out, {"loop": {}})
 kw["length_down"] = 4.0
-b = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=3, bed_growth=1.1, refine_window=(1.0, 3.0), dx_window=0.125,
+b = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=3, bed_growth=1.2, refine_window=(1.0, 3.0), dx_window=0.125,
                                          **kw))
 dz = np.diff(b.zs)
-assert np.all(dz[1:] / dz[:-1] <= 1.1 + 1e-9) and np.isclose(dz[-1], 1.0 / 8)
+assert np.all(dz[1:] / dz[:-1] <= 1.2 + 1e-9) and np.isclose(dz[-1], 1.0 / 8)
 b.load_checkpoint(out, remap=True)
 if b.comm.rank == 0:
     def exact(tp):    # ∫∫ ψ over the domain, ψ = bilinear(k = 2)[0] = 1.2 + 0.03 x - 0.6 z + 0.02 x z

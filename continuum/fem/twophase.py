@@ -273,7 +273,15 @@ class TwoPhaseFront:
             if s.bed_growth is None:
                 zs = np.concatenate([fine, zs[nb + 1:]])
             else:
-                zs = np.concatenate([fine, graded_rows(zs[nb], s.height, fine[1], 1.0 / s.nz, s.bed_growth)[1:]])
+                # graded up to z = 1 at most, so that z = 1 stays a row (the inflow splits there;
+                # grading through it moved that node to 1.009 at bed_refine 4, growth 1.1, and
+                # left the inflow facet across z = 1 in neither part: a grain sink, measured)
+                try:
+                    graded = graded_rows(zs[nb], 1.0, fine[1], 1.0 / s.nz, s.bed_growth)
+                except ValueError:
+                    raise ParameterError("bed_growth", s.bed_growth, "(1, 2], large enough that the rows grow "
+                                         f"from {fine[1]:g} to 1/nz = {1.0 / s.nz:g} below z = 1 h_inf") from None
+                zs = np.concatenate([fine, graded[1:], zs[zs > 1.0 + 1e-12]])
             nzc = len(zs) - 1
         if not np.isclose(zs, 1.0, atol=1e-12).any():
             # the inflow's facets split at z = 1 into the grains' and the light fluid's
