@@ -792,12 +792,14 @@ def test_args_of_checkpoint_take_the_runs_settings_old_defaults_and_overrides(tm
     a = build_parser().parse_args(["--froude", "3", "--eps", "1e-3", "--lag", "1",
                                    "--interface", "conservative"])
     saved = run_settings(a)
-    del saved["slip_ramp"]
+    assert saved["inflow_psi"] == "sharp"             # the default now
+    del saved["slip_ramp"], saved["inflow_psi"]
     (tmp_path / "checkpoint.json").write_text(json.dumps({"settings": saved}))
     b = args_of_checkpoint(str(tmp_path), {"eps": 1e-2})
     assert (b.froude, b.lag, b.interface, b.slip_ramp, b.eps) == (3.0, 1, "conservative", False, 1e-2)
     s = settings_from_args(b)
-    assert s.interface == "conservative" and s.slip_ramp is False
+    # a run from before the sharp inflow continues with the inflow it had
+    assert s.interface == "conservative" and s.slip_ramp is False and s.inflow_psi == "tanh"
 
 
 REMAP_SCRIPT = """
