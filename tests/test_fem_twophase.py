@@ -820,11 +820,12 @@ def fill(tp):
         X = V.tabulate_dof_coordinates()[: len(m)]
         for k, (field, arr) in enumerate(sorted(arrays[name].items())):
             arr[m] = bilinear(X, k)[:, : m.shape[1]]
-def error(tp):
+def error(tp, x_min=-np.inf):
     groups, arrays = tp._checkpoint_groups()
     err = 0.0
     for name, V, m in groups:
-        X = V.tabulate_dof_coordinates()[: len(m)]
+        X = V.tabulate_dof_coordinates()[: len(m)].copy()
+        X[:, 0] = np.maximum(X[:, 0], x_min)      # upstream of x_min: the old inflow column's values
         for k, (field, arr) in enumerate(sorted(arrays[name].items())):
             err = max(err, float(np.abs(arr[m] - bilinear(X, k)[:, : m.shape[1]]).max()))
     return tp.comm.allreduce(err, op=MPI.MAX)
@@ -840,12 +841,23 @@ b = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=3, bed_growth=1.2, refine_wi
 dz = np.diff(b.zs)
 assert np.all(dz[1:] / dz[:-1] <= 1.2 + 1e-9) and np.isclose(dz[-1], 1.0 / 8)
 b.load_checkpoint(out, remap=True)
+# a longer upstream domain: refused, unless extend_upstream continues the inflow column
+from continuum.errors import ParameterError
+c = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=1, **dict(kw, length_up=16.0)))
+try:
+    c.load_checkpoint(out, remap=True)
+    refused = False
+except ParameterError:
+    refused = True
+c.load_checkpoint(out, remap=True, extend_upstream=True)
+err_ext = error(c, x_min=a.xs[0])
 if b.comm.rank == 0:
     def exact(tp):    # ∫∫ ψ over the domain, ψ = bilinear(k = 2)[0] = 1.2 + 0.03 x - 0.6 z + 0.02 x z
         x0, x1, Z = tp.xs[0], tp.xs[-1], tp.zs[-1]
         return ((1.2 * (x1 - x0) + 0.015 * (x1**2 - x0**2)) * Z
                 + (-0.6 * (x1 - x0) + 0.01 * (x1**2 - x0**2)) * Z**2 / 2)
     print(json.dumps({"error": error(b), "cells": [len(a.xs), len(b.xs), len(a.zs), len(b.zs)],
+                      "refused": refused, "error_extended": err_ext, "x0": [a.xs[0], c.xs[0]],
                       "exact_change": exact(b) / exact(a) - 1.0,
                       "volume_change": b.remap_volume_change, "target": b.V_target, "volume": b.volume(),
                       "u_equal": bool(np.array_equal(b.U.x.array, b.U_n.x.array))}))
@@ -876,6 +888,8 @@ def test_remap_interpolates_a_checkpoint_onto_a_refined_mesh_exactly_for_bilinea
     assert r["volume_change"] == pytest.approx(r["exact_change"], abs=1e-10)
     assert r["target"] == pytest.approx(r["volume"], rel=1e-14)
     assert r["u_equal"]
+    # 4 h∞ further upstream: the old inflow column's values continued there, bilinear inside
+    assert r["refused"] and r["x0"] == [-12.0, -16.0] and r["error_extended"] < 2e-9
 
 
 def test_refine_window_and_remap_are_checked(tmp_path):

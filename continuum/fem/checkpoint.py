@@ -97,11 +97,13 @@ def load_groups(groups, arrays: dict, parts, where: str) -> None:
             arr[m] = vals[rows]
 
 
-def remap_groups(groups, arrays: dict, parts, where: str) -> None:
+def remap_groups(groups, arrays: dict, parts, where: str, extend_upstream: bool = False) -> None:
     """Fill ``arrays`` like `load_groups`, from the checkpoint of another tensor-product mesh:
     each local node takes the bilinear interpolant of the old nodal values (the old nodes of each
     continuous space form the tensor grid of their coordinates). Raises ParameterError naming
-    ``where`` if the old nodes are not a full tensor grid or do not cover this mesh."""
+    ``where`` if the old nodes are not a full tensor grid or do not cover this mesh.
+    ``extend_upstream``: this mesh may reach further upstream (smaller ξ) than the old one; the
+    nodes there take the old inflow column's values (a uniform layer continued upstream)."""
     from scipy.interpolate import RegularGridInterpolator
 
     for name, V, m in groups:
@@ -115,9 +117,17 @@ def remap_groups(groups, arrays: dict, parts, where: str) -> None:
             raise ParameterError("remap", where, "a checkpoint of a tensor-product mesh",
                                  f"({name}: {len(K)} nodes on a {len(ux)} x {len(uz)} grid)")
         mine = _keys(V)[:, :2]
-        lo, hi = mine.min(axis=0), mine.max(axis=0)
+        # the domain's extent, not this rank's part: every rank must raise, or none (a rank that
+        # went on would wait in the next collective call)
+        from mpi4py import MPI
+        comm = V.mesh.comm
+        lo, hi = np.full(2, np.inf), np.full(2, -np.inf)
+        if len(mine):
+            lo, hi = mine.min(axis=0), mine.max(axis=0)
+        lo = np.array([comm.allreduce(float(v), op=MPI.MIN) for v in lo])
+        hi = np.array([comm.allreduce(float(v), op=MPI.MAX) for v in hi])
         tol = 1e-9
-        if lo[0] < ux[0] - tol or hi[0] > ux[-1] + tol or lo[1] < uz[0] - tol or hi[1] > uz[-1] + tol:
+        if (lo[0] < ux[0] - tol and not extend_upstream) or hi[0] > ux[-1] + tol or lo[1] < uz[0] - tol or hi[1] > uz[-1] + tol:
             raise ParameterError("remap", where, f"a checkpoint whose mesh covers [{lo[0]:g}, {hi[0]:g}] "
                                  f"x [{lo[1]:g}, {hi[1]:g}]",
                                  f"(it covers [{ux[0]:g}, {ux[-1]:g}] x [{uz[0]:g}, {uz[-1]:g}])")

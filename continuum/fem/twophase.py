@@ -1108,12 +1108,13 @@ class TwoPhaseFront:
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
         self.comm.Barrier()
 
-    def load_checkpoint(self, directory, remap: bool = False) -> dict:
+    def load_checkpoint(self, directory, remap: bool = False, extend_upstream: bool = False) -> dict:
         """Restore a `save_checkpoint` state (U ← U_n) on any number of ranks; returns the
         caller's meta. ``remap``: the checkpoint is of another mesh covering this one (a finer
         window, other rows): the fields are interpolated (`checkpoint.remap_groups`), and the
         grain volume's bookkeeping restarts from the remapped state (its volume change from the
-        checkpoint's is ``self.remap_volume_change``)."""
+        checkpoint's is ``self.remap_volume_change``). ``extend_upstream`` (with ``remap``): this
+        domain may start further upstream; the old inflow column's state is continued there."""
         import json
         from pathlib import Path
 
@@ -1122,7 +1123,10 @@ class TwoPhaseFront:
         with open(d / "checkpoint.json") as fh:
             meta = json.load(fh)
         parts = [np.load(d / f"checkpoint.{r}.npz") for r in range(meta["ranks"])]
-        (ck.remap_groups if remap else ck.load_groups)(*self._checkpoint_groups(), parts, str(d))
+        if remap:
+            ck.remap_groups(*self._checkpoint_groups(), parts, str(d), extend_upstream=extend_upstream)
+        else:
+            ck.load_groups(*self._checkpoint_groups(), parts, str(d))
         for f in (self.U_n, self.U_nm1, self.phi, self.phi_n, self.psi, self.psi_n):
             f.x.scatter_forward()
         self.U.x.array[:] = self.U_n.x.array

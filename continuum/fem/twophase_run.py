@@ -125,6 +125,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="start from the state of DIR's checkpoint, with this run's settings (the "
                          "mesh and the interface must be the checkpoint's): a parameter's effect on "
                          "a settled front, written to --out")
+    ap.add_argument("--extend-upstream", action="store_true",
+                    help="with --remap: a longer --length-up than DIR's; the old inflow column's state "
+                         "is continued upstream (the domain-length check on a settled front)")
     ap.add_argument("--remap", action="store_true",
                     help="with --start-from: the checkpoint may be of another mesh covering this "
                          "one (other --dx, --nz, --bed-refine, --refine-window): its fields are "
@@ -230,7 +233,7 @@ def main(argv=None) -> int:
             print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
     elif a.start_from:
         # the state and the stepping (BDF2 levels, dt) of the checkpoint; this run's history
-        L = tp.load_checkpoint(a.start_from, remap=a.remap)["loop"]
+        L = tp.load_checkpoint(a.start_from, remap=a.remap, extend_upstream=a.extend_upstream)["loop"]
         n, dt_nom, dt_prev = L["n"], L["dt_nom"], L["dt_prev"]
         times = [t for t in times if t > tp.t + 1e-9]
         if rank0:
@@ -476,8 +479,12 @@ def start_from_error(a) -> str | None:
         return f"start_from = {a.start_from}: valid range is a directory with checkpoint.json (none there)"
     saved = {**OLD_DEFAULTS, **json.load(open(path))["settings"]}
     mine = run_settings(a)
+    if a.extend_upstream and not a.remap:
+        return "extend_upstream: valid only with --remap"
     if a.remap:
         for k in ("length_up", "length_down"):
+            if k == "length_up" and a.extend_upstream:
+                continue
             if mine[k] > saved[k]:
                 return (f"{k} = {mine[k]}: valid range is (0, {saved[k]}] with --remap (the domain of "
                         f"{a.start_from}'s checkpoint)")
