@@ -44,7 +44,9 @@ conservation form
     ∂ψ/∂t + ∇·(ψ u) = 0,                                                          (2c)
 
 Crank–Nicolson, SUPG, upwind boundary fluxes (ψ out where u·n > 0, the inflow value where
-u·n < 0). Summed over the test functions (a partition of unity) the discrete (2c) is
+u·n < 0: upstream 1 below z = 1 and 0 above, so that the grains carried in are the Bagnold
+inflow's exactly, ``inflow_psi``; the level set's volume bookkeeping counts the same, ∫u·n below
+z = 1 there, instead of H(φ)'s tails). Summed over the test functions (a partition of unity) the discrete (2c) is
 d/dt ∫ψ = -∮ ψ̂ u·n exactly, whatever ∇·u is: the grain volume changes by the boundary fluxes
 only, to round-off, with no correction. After each step ψ is sharpened by ``cls_steps``
 pseudo-time steps Δτ of
