@@ -26,6 +26,7 @@ arange(n·bs) for a plain space).
 from __future__ import annotations
 
 import numpy as np
+from mpi4py import MPI
 
 from continuum.errors import ParameterError
 from continuum.fem import compat
@@ -119,7 +120,6 @@ def remap_groups(groups, arrays: dict, parts, where: str, extend_upstream: bool 
         mine = _keys(V)[:, :2]
         # the domain's extent, not this rank's part: every rank must raise, or none (a rank that
         # went on would wait in the next collective call)
-        from mpi4py import MPI
         comm = V.mesh.comm
         lo, hi = np.full(2, np.inf), np.full(2, -np.inf)
         if len(mine):

@@ -249,7 +249,10 @@ class TwoPhaseFront:
                  layer: bool = False):
         self.case, self.s, self.comm = case, settings or TwoPhaseSettings(), comm
         self.layer = layer
+        # the front's inflow value is sharp (the layer's ends, lab frame, are one boundary over
+        # the whole height: the profile there)
         s = self.s
+        self.sharp_inflow = s.inflow_psi == "sharp" and not layer
         self.theta = case.theta
         self.d_over_h = case.d / case.h
         self.rheo = case.rheo
@@ -526,7 +529,7 @@ class TwoPhaseFront:
             self.band_form = compat.form(ufl.derivative(self.H, self.phi, compat.constant(msh, 1.0)) * dxq)
         u_flow = ufl.split(self.U)[0]
         un_flow = ufl.dot(u_flow, n)
-        if self.s.inflow_psi == "sharp" and not self.layer:
+        if self.sharp_inflow:
             # grains out: H u·n, except on the inflow, where the grains are those below z = 1
             # (H's tail above it moves with the light fluid, below it with the grains, and the
             # volume correction would follow their difference: 8.4e-3 h∞² per unit time lost at
@@ -551,9 +554,8 @@ class TwoPhaseFront:
         unorm = ufl.sqrt(ufl.dot(u, u) + 1e-12)
         tau = 1.0 / ufl.sqrt((2.0 / dt) ** 2 + (2.0 * unorm / hcell) ** 2)
         zero = 0.0 * x[1]
-        if s.inflow_psi == "sharp" and not self.layer:
-            # the inflow's facets split at z = 1: grains below, light fluid above (the layer's
-            # ends, lab frame, are one boundary over the whole height: the profile there)
+        if self.sharp_inflow:
+            # the inflow's facets split at z = 1: grains below, light fluid above
             inflow_value = {self.tags["in_grain"]: 1.0 + zero, self.tags["in_air"]: zero}
         else:
             g_up = 0.5 * (1.0 + ufl.tanh(0.5 * (1.0 - x[1]) / self.eps0))
@@ -701,9 +703,9 @@ class TwoPhaseFront:
     def boundary_budget(self) -> dict:
         """The transport's boundary flux of grains (volume per unit time leaving Ω) by boundary and
         direction, on the current ψ with the last step's advecting velocity: ``NAME_out`` where
-        u·n > 0 (ψ carried out), ``NAME_in`` where u·n < 0 (the inflow's value carried in; the
-        light fluid's part of the inflow, ``in_air``, brings the ψ profile's tail above z = 1
-        with the light fluid's free velocity). Collective; the sum is `transport_flux` when
+        u·n > 0 (ψ carried out), ``NAME_in`` where u·n < 0 (the inflow's value carried in: 0 on
+        the light fluid's part ``in_air`` with the sharp inflow; with ``inflow_psi = "tanh"`` it
+        brings the ψ profile's tail above z = 1 with the light fluid's free velocity). Collective; the sum is `transport_flux` when
         ψ_n = ψ."""
         if not hasattr(self, "_boundary_forms"):
             self._boundary_forms = {k: compat.form(e) for k, e in self._boundary_exprs.items()}

@@ -100,8 +100,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--cls-eps-abs", type=float, default=None,
                     help="ε of the compression in h_inf, the same everywhere (instead of --cls-eps)")
     ap.add_argument("--inflow-psi", choices=("sharp", "tanh"), default="sharp",
-                    help="grain fraction carried in upstream (conservative interface): sharp, 1 below "
-                         "z = h_inf and 0 above (the Bagnold flux exactly); tanh, the interface's profile")
+                    help="grain fraction carried in upstream (the conservative transport's inflow value, the "
+                         "level set's volume bookkeeping): sharp, 1 below z = h_inf and 0 above (the "
+                         "Bagnold flux exactly); tanh, the interface's own profile")
     ap.add_argument("--cls-steps", type=int, default=1, help="compression steps per time step")
     ap.add_argument("--cls-rate", type=float, default=1.0,
                     help="compression pseudo-time per unit time (pseudo-step = rate x dt)")
@@ -343,7 +344,8 @@ def main(argv=None) -> int:
         "theory_H_at_inflow": h_inflow,
         "started_from": a.start_from,
         "remap_volume_change": getattr(tp, "remap_volume_change", None),
-        # where the grains enter and leave (the light fluid's inflow carries ψ's tail: docs/front.md)
+        # where the grains enter and leave (with inflow_psi = "tanh" the light fluid's inflow
+        # carries ψ's tail: docs/front.md, "An exact inflow")
         "boundary_budget": tp.boundary_budget() if tp.conservative else None,
         # the criterion's max |q| over the wet columns, and where the nose is left out
         "column_flux": {"max_abs": float(np.abs(col["q"][wet]).max()),
@@ -374,8 +376,9 @@ def main(argv=None) -> int:
                 f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
         if budget is not None:
             write_budget(os.path.join(a.out, "column_budget.csv"), budget, col)
-        _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, state_suffix(summary))
-        summary["comparison"] = compare(a.out, case, state_suffix(summary))
+        suffix = state_suffix(summary)
+        _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, suffix)
+        summary["comparison"] = compare(a.out, case, suffix)
         with open(os.path.join(a.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=1, default=float)
         print(json.dumps({k: summary[k] for k in ("steady", "failure", "t", "steps", "dofs", "wall_time_s")}))
