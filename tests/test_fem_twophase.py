@@ -355,7 +355,8 @@ def test_conservative_interface_settings_are_checked():
     for kw, name in (({"interface": "vof"}, "interface"), ({"cls_eps": 0.0}, "cls_eps"),
                      ({"cls_bed": -1.0}, "cls_bed"), ({"cls_steps": -1}, "cls_steps"),
                      ({"interface": "conservative", "reinit_keep_contact": 0.5}, "reinit_keep_contact"),
-                     ({"inflow_psi": "exact"}, "inflow_psi")):
+                     ({"inflow_psi": "exact"}, "inflow_psi"), ({"pressure": "dg"}, "pressure"),
+                     ({"grad_div": -1.0}, "grad_div"), ({"grad_div": float("nan")}, "grad_div")):
         with pytest.raises(ParameterError, match=name):
             TwoPhaseSettings(**kw)
     # the inflow splits at z = 1 into the grains' and the light fluid's facets: a row must be there
@@ -1028,3 +1029,58 @@ def test_end_state_label_names_the_failed_criteria():
     crit["interface_speed"] = True
     assert state_suffix({"steady": False, "criteria": crit, "failure": "interrupted (SIGTERM)"}) == \
         " (transient, not a steady state)"
+
+
+def test_discontinuous_pressure_conserves_the_flows_mass_cell_by_cell():
+    # Q2-Q1 keeps ∫ q ∇·u = 0 for continuous q only: in the cells the contour crosses, where η
+    # jumps by 1e3, the cell means of ∇·u are O(0.1-1) c/h∞ (measured here 0.32, and 0.22 in
+    # the other cells; 0.8 on the Fr 0.5 front). With Q2-P1disc the constants are in the
+    # pressure space, so every cell mean vanishes to round-off (3e-15); the contact point moves
+    # by 0.016 over these first steps
+    out = {}
+    for pressure in ("continuous", "discontinuous"):
+        tp, xb, pb = _front(0.0, t_end=0.2, slip_zone=0.125, interface="conservative", pressure=pressure)
+        out[pressure] = (tp.cell_divergence(), tp.contact_points())
+    cont, disc = out["continuous"][0], out["discontinuous"][0]
+    assert cont["cut_max"] > 0.1 and cont["rest_max"] > 0.05
+    assert disc["cut_max"] < 1e-12 and disc["rest_max"] < 1e-12
+    assert len(out["discontinuous"][1]) == 1
+    assert abs(out["discontinuous"][1][0] - out["continuous"][1][0]) < 0.1
+
+
+def test_remap_onto_a_discontinuous_pressure_interpolates_it_and_a_resume_keeps_it(tmp_path):
+    # a continuous checkpoint whose pressure levels are linear fields, remapped onto the same mesh
+    # with Q2-P1disc: the velocity and interface exactly, the pressure exactly too (linear fields
+    # are in P1disc); a discontinuous checkpoint resumes on its own space exactly, and a remap
+    # back to Q2-Q1 leaves the pressure to Newton (0), the velocity exact
+    from continuum.fem.probes import Probe
+    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+    kw = dict(length_up=6.0, length_down=3.0, refine_up=3.0, dx_front=0.5, nz=8, bed_refine=1,
+              interface="conservative")
+    a = TwoPhaseFront(case, TwoPhaseSettings(**kw))
+    a.initial_state()
+    Vp, m = a.W.sub(1).collapse()
+    X = Vp.tabulate_dof_coordinates()[:len(m)]
+    a.U_n.x.array[m] = 1.0 + 0.03 * X[:, 0] - 0.4 * X[:, 1]
+    a.U_nm1.x.array[m] = 2.0 - 0.1 * X[:, 0]
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    a.save_checkpoint(tmp_path / "a", {"loop": {}})
+    b = TwoPhaseFront(case, TwoPhaseSettings(pressure="discontinuous", **kw))
+    b.load_checkpoint(tmp_path / "a", remap=True)
+    pts = np.array([[-5.3, 0.17], [-1.1, 0.93], [0.2, 1.31], [2.7, 0.05]])
+    for f, exact in ((b.U_n, 1.0 + 0.03 * pts[:, 0] - 0.4 * pts[:, 1]), (b.U_nm1, 2.0 - 0.1 * pts[:, 0])):
+        assert np.abs(np.ravel(Probe(b.msh, pts)(f.sub(1).collapse())) - exact).max() < 1e-12
+    ua, ub = (np.asarray(Probe(t.msh, pts)(t.U_n.sub(0).collapse())) for t in (a, b))
+    assert np.abs(ua - ub).max() < 1e-12
+    assert np.array_equal(a.psi.x.array, b.psi.x.array) or np.abs(a.psi.x.array - b.psi.x.array).max() < 1e-12
+    b.save_checkpoint(tmp_path / "b", {"loop": {}})
+    c = TwoPhaseFront(case, TwoPhaseSettings(pressure="discontinuous", **kw))
+    c.load_checkpoint(tmp_path / "b")
+    assert np.array_equal(c.U_n.x.array, b.U_n.x.array) and np.array_equal(c.U_nm1.x.array, b.U_nm1.x.array)
+    d = TwoPhaseFront(case, TwoPhaseSettings(**kw))
+    d.load_checkpoint(tmp_path / "b", remap=True)
+    Vd, md = d.W.sub(1).collapse()
+    assert np.all(d.U_n.x.array[md] == 0.0)
+    ud = np.asarray(Probe(d.msh, pts)(d.U_n.sub(0).collapse()))
+    assert np.abs(ud - ua).max() < 1e-12

@@ -168,6 +168,14 @@ class TwoPhaseSettings:
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
     cls_band: float = 0.5        # (C) acts within this distance of the ψ = 1/2 contour (h∞):
                                  # ψ farther out (a mist shed by the nose) is only advected
+    pressure: str = "continuous"   # "discontinuous": Q2-P1disc instead of Taylor-Hood Q2-Q1, so
+                                 # that ∫_K ∇·u = 0 on every cell (the constants are in the
+                                 # pressure space); with Q2-Q1 the cells the interface crosses
+                                 # have cell-mean ∇·u up to 0.8 c/h∞ (measured, docs/front.md)
+    grad_div: float = 0.0        # γ of a grad-div term γ (∇·u - D)(∇·v) in the momentum equation
+                                 # (ρ sqrt(g h∞³) units; D the air escape's divergence): Taylor-Hood
+                                 # keeps ∇·u = 0 only weakly, and in the cells the interface
+                                 # crosses, where η jumps by 1e3, ∇·u is O(1) pointwise
 
     def __post_init__(self):
         for name in ("length_up", "length_down", "height", "dx_front", "dx_max", "refine_up",
@@ -211,6 +219,10 @@ class TwoPhaseSettings:
         if self.inflow_psi not in ("sharp", "tanh"):
             raise ParameterError("inflow_psi", self.inflow_psi, "sharp or tanh")
         require_positive("cls_eps", self.cls_eps)
+        if self.pressure not in ("continuous", "discontinuous"):
+            raise ParameterError("pressure", self.pressure, "continuous or discontinuous")
+        if not (self.grad_div >= 0 and math.isfinite(self.grad_div)):
+            raise ParameterError("grad_div", self.grad_div, "[0, inf)")
         if self.cls_eps_abs is not None:
             require_positive("cls_eps_abs", self.cls_eps_abs)
         require_positive("cls_rate", self.cls_rate)
@@ -298,7 +310,7 @@ class TwoPhaseFront:
         X[:, 0] = np.interp(X[:, 0], np.arange(len(xs)), xs)
         X[:, 1] = np.interp(X[:, 1], np.arange(nzc + 1), zs)
         self.msh = msh
-        self.W = compat.taylor_hood_space(msh, 2)
+        self.W = compat.taylor_hood_space(msh, 2, s.pressure)
         self.L = compat.scalar_space(msh, 1)
         self.U, self.U_n, self.U_nm1 = (fem.Function(self.W) for _ in range(3))
         self.phi, self.phi_n = fem.Function(self.L, name="phi"), fem.Function(self.L)
@@ -419,8 +431,12 @@ class TwoPhaseFront:
              + 2.0 * eta * ufl.inner(flow.strain_rate(u), flow.strain_rate(v))
              - p * ufl.div(v) - q * ufl.div(u) - (rho - self.r) * ufl.inner(k.gravity, v)) * self.dx
         self.trapped = fem.Function(self.L, name="trapped")   # 1 on air nodes under grains
+        div_target = 0.0
         if s.air_escape > 0:
+            div_target = -s.air_escape * self.trapped * (1.0 - H)
             F -= q * s.air_escape * self.trapped * (1.0 - H) * self.dx
+        if s.grad_div > 0:
+            F += s.grad_div * (ufl.div(u) - div_target) * ufl.div(v) * self.dx
         # open boundaries (the air above the inflow, the top): traction-free, with a backflow
         # stabilisation (inflow through an open boundary adds no energy)
         # (smoothed |u·n|: the kink of abs() at u·n = 0 stalls Newton where the top is at rest)
@@ -1023,7 +1039,35 @@ class TwoPhaseFront:
             m = float(np.max(np.abs(dpsi) / (dt * np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-12))))
         return self.comm.allreduce(m, op=MPI.MAX) / self.c
 
-    def contour_normal_velocity(self, away: float = 0.5) -> dict:
+    def cell_divergence(self) -> dict:
+        """The flow's local mass defect: the cell means |∫_K ∇·u dx| / |K| / c, largest and RMS,
+        over the cells the interface's contour crosses (``cut``) and over the others (``rest``;
+        collective). With Q2-Q1 only ∫ q ∇·u = 0 for continuous q holds, and in the cut cells,
+        where η jumps by 1e3, the cell means reach O(1) c/h∞; with Q2-P1disc they vanish (the
+        constants are in the pressure space)."""
+        if not hasattr(self, "_div_forms"):
+            D0 = compat.discontinuous_space(self.msh, 0)
+            w = ufl.TestFunction(D0)
+            u = ufl.split(self.U)[0]
+            self._div_forms = (D0, compat.form(w * ufl.dx), compat.form(ufl.div(u) * w * ufl.dx))
+        D0, f_vol, f_div = self._div_forms
+        vol = fem.assemble_vector(f_vol).array
+        div = fem.assemble_vector(f_div).array
+        xyz, cells = self._q1_geometry()
+        dg = compat.cell_dofs(D0)[:len(cells), 0]
+        mean = np.abs(div[dg] / vol[dg]) / self.c
+        f = ((self.psi.x.array - 0.5) if self.conservative else self.phi.x.array)[cells]
+        cut = (f.min(axis=1) < 0.0) & (f.max(axis=1) >= 0.0)
+        out = {}
+        for name, sel in (("cut", cut), ("rest", ~cut)):
+            v = mean[sel]
+            n = self.comm.allreduce(int(v.size))
+            m = self.comm.allreduce(float(v.max()) if v.size else 0.0, op=MPI.MAX)
+            s2 = self.comm.allreduce(float((v ** 2).sum()))
+            out[f"{name}_max"], out[f"{name}_rms"] = m, math.sqrt(s2 / n) if n else 0.0
+        return out
+
+    def contour_normal_velocity(self, away: float = 0.5, profile: bool = False) -> dict:
         """The flow through the interface: u·n/c at the midpoints of the interface's contour
         segments (ψ = 1/2, or φ = 0 for the level set), u the advecting velocity of the last step,
         n the segment's normal (collective). At a steady state the interface is a streamline and
@@ -1031,7 +1075,8 @@ class TwoPhaseFront:
         own speed (`interface_speed`) can vanish while u·n does not, where the compression holds
         the contour against the flow. Returns the largest |u·n|/c and its point, and the largest
         farther than ``away`` (h∞) from every contact point (the surface without the contact
-        line), with its point."""
+        line), with its point. ``profile``: also every segment's (ξ, z, u·n/c), all ranks',
+        ordered by ξ (``profile``, an (N, 3) array)."""
         xyz, cells = self._q1_geometry()
         f = (self.psi.x.array - 0.5) if self.conservative else self.phi.x.array
         fc = f[cells]
@@ -1048,12 +1093,15 @@ class TwoPhaseFront:
         best = (0.0, float("nan"), float("nan"))
         best_away = (0.0, float("nan"), float("nan"))
         cps = self.contact_points()
+        rows = np.zeros((0, 3))
         if mids:
             m = np.asarray(mids)
             pts = np.zeros((len(m), 3))
             pts[:, :2] = m
             u = np.asarray(self.u_ls.eval(pts, np.asarray(owners, dtype=np.int32))).reshape(len(m), -1)
-            un = np.abs(np.einsum("ij,ij->i", u[:, :2], np.asarray(normals))) / self.c
+            un_signed = np.einsum("ij,ij->i", u[:, :2], np.asarray(normals)) / self.c
+            rows = np.c_[m, un_signed]
+            un = np.abs(un_signed)
             j = int(np.argmax(un))
             best = (float(un[j]), float(m[j, 0]), float(m[j, 1]))
             far = np.ones(len(m), dtype=bool)
@@ -1064,8 +1112,12 @@ class TwoPhaseFront:
                 best_away = (float(un[i]), float(m[i, 0]), float(m[i, 1]))
         top = max(self.comm.allgather(best), key=lambda r: r[0])
         top_away = max(self.comm.allgather(best_away), key=lambda r: r[0])
-        return {"max": top[0], "xi": top[1], "z": top[2],
-                "max_away": top_away[0], "xi_away": top_away[1], "z_away": top_away[2]}
+        out = {"max": top[0], "xi": top[1], "z": top[2],
+               "max_away": top_away[0], "xi_away": top_away[1], "z_away": top_away[2]}
+        if profile:
+            allrows = np.concatenate(self.comm.allgather(rows))
+            out["profile"] = allrows[np.argsort(allrows[:, 0], kind="stable")]
+        return out
 
     def contact_points(self) -> np.ndarray:
         """The wet/dry transitions of φ along the bed (all ranks' nodes; collective), ascending:
@@ -1128,7 +1180,13 @@ class TwoPhaseFront:
             meta = json.load(fh)
         parts = [np.load(d / f"checkpoint.{r}.npz") for r in range(meta["ranks"])]
         if remap:
-            ck.remap_groups(*self._checkpoint_groups(), parts, str(d), extend_upstream=extend_upstream)
+            groups, arrays = self._checkpoint_groups()
+            dg_p = self.s.pressure == "discontinuous"
+            old_dg = np.any(np.concatenate([z["W1__keys"] for z in parts])[:, 2] != -1.0)
+            keep = [g for g in groups if not (g[0] == "W1" and (dg_p or old_dg))]
+            ck.remap_groups(keep, arrays, parts, str(d), extend_upstream=extend_upstream)
+            if len(keep) < len(groups):
+                self._remap_pressure(parts, str(d), extend_upstream, old_dg)
         else:
             ck.load_groups(*self._checkpoint_groups(), parts, str(d))
         for f in (self.U_n, self.U_nm1, self.phi, self.phi_n, self.psi, self.psi_n):
@@ -1144,6 +1202,29 @@ class TwoPhaseFront:
             self.volume_defect, self.shift = 0.0, 0.0
             self.remap_volume_change = self.V_target / v_old - 1.0
         return meta
+
+    def _remap_pressure(self, parts, where, extend_upstream, old_dg) -> None:
+        """The remap's pressure where one of the two meshes' pressure is discontinuous: the old
+        continuous pressure interpolated onto a Q1 space of this mesh, then into this pressure
+        space; an old discontinuous pressure is not remapped (0: Newton's first guess only,
+        since BDF2 keeps the velocity's levels, not the pressure's)."""
+        from continuum.fem import checkpoint as ck
+        Vp, m = self.W.sub(1).collapse()
+        m = np.asarray(m)
+        targets = {"U_n": self.U_n, "U_nm1": self.U_nm1}
+        if old_dg:
+            for f in targets.values():
+                f.x.array[m] = 0.0
+            return
+        Q = compat.scalar_space(self.msh, 1)
+        vals = {k: fem.Function(Q) for k in targets}
+        ck.remap_groups([ck.plain_group(Q, "W1")], {"W1": {k: v.x.array for k, v in vals.items()}},
+                        parts, where, extend_upstream=extend_upstream)
+        for k, f in targets.items():
+            vals[k].x.scatter_forward()
+            p = fem.Function(Vp)
+            p.interpolate(vals[k])
+            f.x.array[m] = p.x.array[:len(m)]
 
     # ------------------------------------------------------------ columns
     def columns(self) -> dict:

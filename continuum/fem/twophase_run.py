@@ -103,6 +103,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="grain fraction carried in upstream (the conservative transport's inflow value, the "
                          "level set's volume bookkeeping): sharp, 1 below z = h_inf and 0 above (the "
                          "Bagnold flux exactly); tanh, the interface's own profile")
+    ap.add_argument("--pressure", choices=("continuous", "discontinuous"), default="continuous",
+                    help="continuous: Taylor-Hood Q2-Q1; discontinuous: Q2-P1disc, mass-conservative "
+                         "cell by cell")
+    ap.add_argument("--grad-div", type=float, default=0.0,
+                    help="γ of a grad-div term γ (div u)(div v) in the momentum equation (rho sqrt(g "
+                         "h_inf^3)); 0: none")
     ap.add_argument("--cls-steps", type=int, default=1, help="compression steps per time step")
     ap.add_argument("--cls-rate", type=float, default=1.0,
                     help="compression pseudo-time per unit time (pseudo-step = rate x dt)")
@@ -353,6 +359,10 @@ def main(argv=None) -> int:
                         "mean_H_gt_0.1": float(np.mean(col["q"][col["h"] > 0.1])),
                         "criterion": 1e-3 * tp.c},
     }
+    # the flow through the contour segment by segment (contour_un.csv), and the flow's local
+    # mass defect, which sets it in the body with Q2-Q1 (docs/front.md, "Mass cell by cell")
+    un_profile = tp.contour_normal_velocity(profile=True)["profile"]
+    summary["divergence"] = tp.cell_divergence()
     budget = tp.column_budget() if tp.budget_ready else None
     if budget is not None:
         summary["column_flux"]["budget"] = budget_summary(budget, col)
@@ -376,6 +386,10 @@ def main(argv=None) -> int:
                 f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
         if budget is not None:
             write_budget(os.path.join(a.out, "column_budget.csv"), budget, col)
+        with open(os.path.join(a.out, "contour_un.csv"), "w") as f:
+            f.write("xi,z,un_over_c\n")     # h_inf; the segments' midpoints, u·n/c (n out of the grains)
+            for r in un_profile:
+                f.write(",".join(f"{v:.8g}" for v in r) + "\n")
         suffix = state_suffix(summary)
         _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, suffix)
         summary["comparison"] = compare(a.out, case, suffix)
@@ -390,11 +404,11 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "slip_ramp", "air_escape",
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
-               "cls_eps_abs", "inflow_psi", "cls_steps", "cls_rate", "cls_bed", "cls_band", *PHYSICS)
+               "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed", "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False,
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
-                "inflow_psi": "tanh",
+                "inflow_psi": "tanh", "pressure": "continuous", "grad_div": 0.0,
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
@@ -417,6 +431,7 @@ def history_row(tp, n, dt, halvings, rep, rate, wall) -> dict:
            "wall": wall}
     un = tp.contour_normal_velocity()
     row["un_max"], row["un_max_away"] = un["max"], un["max_away"]
+    row["div_cut_max"] = tp.cell_divergence()["cut_max"]
     row["un_xi"], row["un_z"] = un["xi"], un["z"]
     row["un_xi_away"], row["un_z_away"] = un["xi_away"], un["z_away"]
     if tp.conservative:
@@ -467,10 +482,10 @@ def write_budget(path, b: dict, col: dict) -> None:
 # what a run started from another's state (--start-from) must share with it: the mesh, the
 # interface's fields
 MESH_KEYS = ("froude", "nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "bed_growth",
-             "refine_window", "dx_window", "interface", "h_inf")
+             "refine_window", "dx_window", "interface", "pressure", "h_inf")
 # what --remap lets differ (the fields are interpolated; the domain must lie inside the old one)
 REMAP_KEYS = ("nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "bed_growth", "refine_window",
-              "dx_window")
+              "dx_window", "pressure")
 
 
 def start_from_error(a) -> str | None:
@@ -512,7 +527,7 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             reinit_every=a.reinit_every, reinit_keep_contact=a.reinit_keep_contact,
                             eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
                             cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
-                            inflow_psi=a.inflow_psi, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
+                            inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                             cls_bed=a.cls_bed, cls_band=a.cls_band)
 
 
