@@ -683,7 +683,8 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
     case = tmp_path / "tp.toml"
     case.write_text('[front]\ntheta_deg = 27.0\nfroude = 2.0\n[twophase]\ndx = 0.5\nnz = 8\n'
                     'length_up = 12.0\nlength_down = 10.0\nt_end = 0.3\nsnap = "0.3"\n'
-                    'checkpoint_every = 0\nvolume_correction = false\n')
+                    'checkpoint_every = 0\nvolume_correction = false\n'
+                    'refine_window = [2.0, 4.0]\ndx_window = 0.25\npressure = "discontinuous"\n')
     out = tmp_path / "out"
     p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out", str(out),
                         "--theta", "28"], env=ENV, capture_output=True, text=True, timeout=300)
@@ -692,6 +693,12 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
     assert s["physics"]["theta_deg"] == 28.0 and s["physics"]["mu0"] == 0.41
     assert s["settings"]["volume_correction"] is False and s["settings"]["nz"] == 8
     assert s["steps"] == 15 and s["t"] == pytest.approx(0.3)
+    # a list is a flag's values; Q2-P1disc keeps the flow's mass cell by cell
+    assert s["settings"]["refine_window"] == [2.0, 4.0] and s["settings"]["pressure"] == "discontinuous"
+    assert s["divergence"]["cut_max"] < 1e-12 and s["divergence"]["rest_max"] < 1e-12
+    rows = np.genfromtxt(out / "contour_un.csv", delimiter=",", names=True)
+    assert len(rows) > 10 and np.all(np.diff(rows["xi"]) >= 0)
+    assert np.abs(rows["un_over_c"]).max() == pytest.approx(s["last"]["un_max"], rel=1e-6)
     # the same physics, built directly: the same depth (h_inf from Fr at 28°)
     ref = FrontCase(theta_deg=28.0, froude=2.0)
     assert s["h_inf"] == pytest.approx(ref.h, rel=1e-12)
@@ -700,6 +707,8 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
                        ('[front]\nfroude = 2.0\n[twophase]\nbogus = 1\n', "[twophase] bogus = 1"),
                        ('[front]\ntheta_deg = 40.0\n[twophase]\nt_end = 0.1\n', "theta = 40"),
                        ('[front]\nfroude = 2.0\n[twophase]\nnz = true\n', "[twophase] nz = True"),
+                       ('[front]\nfroude = 2.0\n[twophase]\nrefine_window = [1.0]\n',
+                        "refine_window = [1.0]: valid range is a list of 2 values"),
                        ('[front]\nfroude = 2.0\n[twophase]\nvolume_correction = 3\n',
                         "volume_correction = 3: valid range is true or false")):
         case.write_text(body)

@@ -87,7 +87,13 @@ def _run_twophase(args, table: dict) -> int:
             if v != act.default:    # store_true / store_false flags
                 argv.append(act.option_strings[0])
             continue
-        argv += [known[k].option_strings[0], str(v)]
+        if isinstance(v, list):        # refine_window = [3.5, 6.5] is --refine-window 3.5 6.5
+            if not isinstance(act.nargs, int) or len(v) != act.nargs:
+                raise ParameterError(f"[twophase] {k}", v, f"a list of {act.nargs} values"
+                                     if isinstance(act.nargs, int) else "a single value")
+            argv += [act.option_strings[0], *(str(x) for x in v)]
+            continue
+        argv += [act.option_strings[0], str(v)]
     for flag in PHYSICS_FLAGS:
         val = getattr(args, flag)
         if val is not None:
