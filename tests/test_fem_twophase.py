@@ -517,6 +517,14 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         wet = cb["h"] > 0.01
         assert sc["last"]["flux_max"] == pytest.approx(np.abs(cb["flux"][wet]).max(), rel=1e-6)
         assert sc["criteria"]["column_flux"] == (sc["last"]["flux_max"] < 1e-3 * sc["c_nondim"])
+        # a run started past every --snap time still snaps its end state, for --compare --last
+        from continuum.fem.twophase_run import compare_transients
+        e = tmp_path / "e"
+        run([], "--t-end", "0.45", "--start-from", str(b), "--snap", "0.3", "--out", str(e))
+        te = np.genfromtxt(e / "transient_profiles.csv", delimiter=",", names=True)
+        assert np.allclose(np.unique(te["t"]), [0.45])
+        r = compare_transients(a, e, last=True)
+        assert len(r) == 1 and r[0]["t_b"] == pytest.approx(0.45) and r[0]["max_dH"] > 0
         p = run([], "--t-end", "0.6", "--start-from", str(b), "--out", str(c), "--nz", "10", check=False)
         lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
         assert p.returncode == 2 and "Traceback" not in p.stderr

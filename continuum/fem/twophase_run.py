@@ -247,6 +247,13 @@ def main(argv=None) -> int:
             how = (f", remapped (grain volume {tp.remap_volume_change:+.2e} relative)" if a.remap else "")
             print(f"started from {a.start_from} at t = {tp.t:.4g}, step {n}{how}", flush=True)
 
+    def snapshot():
+        uu = P(tp.U.sub(0).collapse())
+        ph = P(tp.phi)
+        snaps.append((tp.t, uu.reshape(len(zg), len(xg), 2), ph.reshape(len(zg), len(xg))))
+        cs = tp.columns()    # for convergence checks of the transient at fixed t
+        profiles.extend((tp.t, x, h, al) for x, h, al in zip(cs["xi"], cs["h"], cs["alpha"]))
+
     def checkpoint():
         loop = {"n": n, "dt_nom": dt_nom, "dt_prev": dt_prev, "halvings": halvings,
                 "burst_snapped": burst_snapped, "hist": hist, "profiles": profiles,
@@ -309,14 +316,14 @@ def main(argv=None) -> int:
         signalled = comm.allgather(stop[0] if stop else None)
         if any(signalled) and failure is None:
             failure = f"interrupted ({next(x for x in signalled if x)}) at t = {tp.t:.3f}, step {n}"
-        if burst or failure or (times and tp.t >= times[0] - 1e-9):
-            if not (burst or failure):
+        # the end state is always a snapshot (a run started from another's state past every
+        # --snap time had none, and --compare --last nothing to compare)
+        last_step = (failure is None and tp.t >= a.t_end - 1e-12
+                     and not (profiles and abs(profiles[-1][0] - tp.t) < 1e-9))
+        if burst or failure or last_step or (times and tp.t >= times[0] - 1e-9):
+            if times and tp.t >= times[0] - 1e-9 and not (burst or failure):
                 times.pop(0)
-            uu = P(tp.U.sub(0).collapse())
-            ph = P(tp.phi)
-            snaps.append((tp.t, uu.reshape(len(zg), len(xg), 2), ph.reshape(len(zg), len(xg))))
-            cs = tp.columns()    # for convergence checks of the transient at fixed t
-            profiles.extend((tp.t, x, h, al) for x, h, al in zip(cs["xi"], cs["h"], cs["alpha"]))
+            snapshot()
         if failure:
             break
         if a.checkpoint_every and n % a.checkpoint_every == 0:
@@ -647,8 +654,12 @@ def compare_transients(dir_a, dir_b, last: bool = False) -> list:
     for d in (dir_a, dir_b):
         if not os.path.isfile(os.path.join(d, "transient_profiles.csv")):
             raise SystemExit(f"error: --compare: no transient_profiles.csv in {d} (a finished run's --out)")
-    da, db = (np.genfromtxt(os.path.join(d, "transient_profiles.csv"), delimiter=",", names=True)
+    da, db = (np.genfromtxt(os.path.join(d, "transient_profiles.csv"), delimiter=",", names=True, ndmin=1)
               for d in (dir_a, dir_b))
+    for d, r in ((dir_a, da), (dir_b, db)):
+        if r.size == 0:
+            raise SystemExit(f"error: --compare: {d}/transient_profiles.csv has no snapshot (a run "
+                             "started past every --snap time, before the end state was always one)")
     for t in np.unique(np.round(da["t"], 6)):
         ia = np.isclose(da["t"], t, atol=1e-6)
         tb = db["t"][np.argmin(np.abs(db["t"] - t))]
