@@ -413,7 +413,8 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "dx_max", "max_speed", "contact_slip", "slip_zone", "slip_friction", "slip_ramp", "air_escape",
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
-               "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed", "cls_band", *PHYSICS)
+               "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
+               "cls_band", *PHYSICS)
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False,
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
