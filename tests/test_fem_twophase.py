@@ -781,6 +781,9 @@ def test_compare_of_two_runs_at_common_times_and_at_their_last_snapshots(tmp_pat
     fine = compare_transients(tmp_path / "a", tmp_path / "c")
     assert len(fine) == 1 and fine[0]["max_dH"] == pytest.approx(0.02, abs=1e-12)
     assert fine[0]["max_dalpha"] == pytest.approx(0.05, abs=1e-12)
+    # aligned at H = 1/2: c is a's front moved on by 0.08 (H linear), the same shape
+    al = compare_transients(tmp_path / "a", tmp_path / "c", align=True)
+    assert al[0]["shift"] == pytest.approx(-0.08, abs=1e-12) and al[0]["max_dH"] < 1e-12
 
 
 def test_contour_normal_velocity_is_the_flow_through_the_interface():

@@ -146,6 +146,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "at their common snapshot times; writes DIR_A/convergence.json")
     ap.add_argument("--last", action="store_true",
                     help="with --compare: each run's last snapshot, whatever their times")
+    ap.add_argument("--align", action="store_true",
+                    help="with --compare: B shifted so that its H = 1/2 point is A's (the shapes; a "
+                         "settled front's position is set by its grain volume, its history)")
     ap.add_argument("--average", nargs=2, metavar=("DIR", "T_MIN"),
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
                          "(a statistically steady front); writes DIR/average.json and "
@@ -162,7 +165,7 @@ def main(argv=None) -> int:
         print(json.dumps(res, indent=1))
         return 0
     if a.compare:
-        res = compare_transients(*a.compare, last=a.last)
+        res = compare_transients(*a.compare, last=a.last, align=a.align)
         with open(os.path.join(a.compare[0], "convergence.json"), "w") as f:
             json.dump(res, f, indent=1)
         for r in res:
@@ -648,11 +651,17 @@ def body_grid_mode(d, times, x_half) -> dict:
     return out
 
 
-def compare_transients(dir_a, dir_b, last: bool = False) -> list:
+def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) -> list:
     """Two runs (on the same ξ columns, or B interpolated onto A's), at each common snapshot time:
     `physics.twophase.profile_differences` (max |ΔH| where H > 0.1, |Δα| where H > 0.2, tips).
     ``last``: each run's last snapshot only, whatever their times (two settled fronts, e.g. a
-    parameter changed by --start-from)."""
+    parameter changed by --start-from). ``align``: B's columns shifted by ``shift`` so that its
+    H = 1/2 point (the crossing nearest the tip) is A's, then interpolated onto A's columns:
+    the difference of the shapes. A settled front in the front's frame can stand anywhere (the
+    frame's speed is the front's, and the grains' net inflow is zero): where is set by the grain
+    volume the run started with (measured: the same front from scratch and through four meshes
+    stands 0.5 h∞ apart, the same shape to 2e-4)."""
+    from continuum.physics.travelling import _crossing
     out = []
     for d in (dir_a, dir_b):
         if not os.path.isfile(os.path.join(d, "transient_profiles.csv")):
@@ -675,6 +684,10 @@ def compare_transients(dir_a, dir_b, last: bool = False) -> list:
         ib = db["t"] == tb
         xa, ha, aa = da["xi"][ia], da["h"][ia], da["alpha"][ia]
         xb, hb, ab = db["xi"][ib], db["h"][ib], db["alpha"][ib]
+        shift = 0.0
+        if align:
+            shift = _crossing(xa, ha, 0.5) - _crossing(xb, hb, 0.5)
+            xb = xb + shift
         if len(xa) != len(xb) or np.max(np.abs(xa - xb)) > 1e-9:
             # other columns (a refined run): B interpolated linearly onto A's columns within
             # B's range (both are column integrals over cells: an O(Δξ²) difference); B's tip
@@ -684,7 +697,7 @@ def compare_transients(dir_a, dir_b, last: bool = False) -> list:
             r["tip_b"] = front_tip(xb, hb)
         else:
             r = profile_differences(xa, ha, aa, hb, ab)
-        out.append({"t_a": float(t), "t_b": float(tb), **r})
+        out.append({"t_a": float(t), "t_b": float(tb), **r, **({"shift": shift} if align else {})})
     return out
 
 
