@@ -694,7 +694,7 @@ def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) ->
             # from its own columns
             k = (xa >= xb.min()) & (xa <= xb.max())
             r = profile_differences(xa[k], ha[k], aa[k], np.interp(xa[k], xb, hb), np.interp(xa[k], xb, ab))
-            r["tip_b"] = front_tip(xb, hb)
+            r["tip_b"] = front_tip(xb - shift, hb)     # in its own frame
         else:
             r = profile_differences(xa, ha, aa, hb, ab)
         out.append({"t_a": float(t), "t_b": float(tb), **r, **({"shift": shift} if align else {})})
