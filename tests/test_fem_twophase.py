@@ -529,7 +529,13 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
         assert p.returncode == 2 and "Traceback" not in p.stderr
         assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
-    run([], "--t-end", "0.6", "--resume", str(b))
+    if ranks == 1 and interface == "levelset":
+        # the flags not given are the run's own: --resume DIR --t-end T alone continues it
+        p = subprocess.run([sys.executable, script, "--t-end", "0.6", "--resume", str(b)], env=ENV,
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr[-3000:]
+    else:
+        run([], "--t-end", "0.6", "--resume", str(b))
     tol = 0.0 if ranks == 1 else 1e-6
     for name in ("front_profile.csv", "transient_profiles.csv"):
         x = np.genfromtxt(a / name, delimiter=",", skip_header=1)
@@ -553,13 +559,17 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
     # a checkpoint written before the Newton settings existed ran with exact Newton at 1e-10:
-    # resuming it with today's defaults is refused, naming the setting
+    # today's defaults given as flags are refused, naming the setting; without them the resume
+    # takes the run's own (the old defaults)
     ck = json.loads((b / "checkpoint.json").read_text())
     for k in ("newton_rtol", "lag"):
         del ck["settings"][k]
     (b / "checkpoint.json").write_text(json.dumps(ck))
-    p = run([], "--t-end", "0.9", "--resume", str(b), check=False)
+    p = run([], "--t-end", "0.9", "--resume", str(b), "--newton-rtol", "1e-6", check=False)
     assert p.returncode == 2 and "error: newton_rtol = 1e-06: valid range is 1e-10" in p.stderr
+    run([], "--t-end", "0.9", "--resume", str(b))
+    ck = json.loads((b / "checkpoint.json").read_text())
+    assert ck["settings"]["newton_rtol"] == 1e-10 and ck["settings"]["lag"] == 1
 
 
 def test_reinitialisation_can_leave_the_contact_corner_alone():

@@ -6,7 +6,7 @@ table).
         [--bed-refine 2] [--slip-zone 0.125] [--slip-friction MU_B] [--no-volume-correction]
         [--length-up 40] [--length-down 25] [--eta-air 1e-3] [--rho-air 1e-2] [--contact-slip 0]
         [--out results/front_twophase] [--reuse]
-    python validation/front_twophase.py --resume DIR [--t-end T]   (same settings: continues the
+    python validation/front_twophase.py --resume DIR [--t-end T]   (the run's own settings: continues the
         run in DIR from its checkpoint, written every --checkpoint-every 50 steps, at the end
         and on SIGTERM/SIGINT, to the same result as an uninterrupted run)
     python validation/front_twophase.py --compare DIR_A DIR_B
@@ -129,7 +129,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--checkpoint-every", type=int, default=50,
                     help="write a checkpoint to --out every this many steps (0: only at the end)")
     ap.add_argument("--resume", metavar="DIR",
-                    help="continue the run whose checkpoint is in DIR (same settings; --t-end may be larger)")
+                    help="continue the run whose checkpoint is in DIR with its own settings (a flag given "
+                         "must agree with them; --t-end and --snap may differ)")
     ap.add_argument("--start-from", metavar="DIR",
                     help="start from the state of DIR's checkpoint, with this run's settings (the "
                          "mesh and the interface must be the checkpoint's): a parameter's effect on "
@@ -188,8 +189,13 @@ def main(argv=None) -> int:
                       f"checkpoint.json (none there)", file=sys.stderr)
             return 2
         saved = json.load(open(os.path.join(a.resume, "checkpoint.json")))["settings"]
-        mine = run_settings(a)
         saved = {**OLD_DEFAULTS, **saved}
+        # the flags not given take the run's own settings; a flag given must agree with them
+        given = explicit_args(argv)
+        for k, v in saved.items():
+            if k not in given and hasattr(a, k):
+                setattr(a, k, list(v) if isinstance(v, tuple) else v)
+        mine = run_settings(a)
         diff = {k: (saved.get(k), v) for k, v in mine.items() if saved.get(k) != v}
         if diff:
             k, (was, now) = next(iter(diff.items()))
@@ -542,6 +548,14 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
                             inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                             cls_bed=a.cls_bed, cls_band=a.cls_band)
+
+
+def explicit_args(argv=None) -> set:
+    """The destinations of the flags given on the command line (``argv``, or sys.argv's)."""
+    p = build_parser()
+    for act in p._actions:
+        act.default = argparse.SUPPRESS
+    return set(vars(p.parse_args(argv)))
 
 
 def args_of_checkpoint(path: str, overrides: dict | None = None):
