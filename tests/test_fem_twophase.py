@@ -860,7 +860,8 @@ def error(tp, x_min=-np.inf):
         for k, (field, arr) in enumerate(sorted(arrays[name].items())):
             err = max(err, float(np.abs(arr[m] - bilinear(X, k)[:, : m.shape[1]]).max()))
     return tp.comm.allreduce(err, op=MPI.MAX)
-kw = dict(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8, interface="conservative")
+kw = dict(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8, interface="conservative",
+          pressure="continuous")     # every field on the tensor grid (Q2-P1disc's: the next test)
 a = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=1, **kw))
 a.initial_state()
 fill(a)
@@ -1087,7 +1088,7 @@ def test_remap_onto_a_discontinuous_pressure_interpolates_it_and_a_resume_keeps_
     case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
     kw = dict(length_up=6.0, length_down=3.0, refine_up=3.0, dx_front=0.5, nz=8, bed_refine=1,
               interface="conservative")
-    a = TwoPhaseFront(case, TwoPhaseSettings(**kw))
+    a = TwoPhaseFront(case, TwoPhaseSettings(pressure="continuous", **kw))
     a.initial_state()
     Vp, m = a.W.sub(1).collapse()
     X = Vp.tabulate_dof_coordinates()[:len(m)]
@@ -1108,7 +1109,7 @@ def test_remap_onto_a_discontinuous_pressure_interpolates_it_and_a_resume_keeps_
     c = TwoPhaseFront(case, TwoPhaseSettings(pressure="discontinuous", **kw))
     c.load_checkpoint(tmp_path / "b")
     assert np.array_equal(c.U_n.x.array, b.U_n.x.array) and np.array_equal(c.U_nm1.x.array, b.U_nm1.x.array)
-    d = TwoPhaseFront(case, TwoPhaseSettings(**kw))
+    d = TwoPhaseFront(case, TwoPhaseSettings(pressure="continuous", **kw))
     d.load_checkpoint(tmp_path / "b", remap=True)
     Vd, md = d.W.sub(1).collapse()
     assert np.all(d.U_n.x.array[md] == 0.0)

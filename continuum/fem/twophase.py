@@ -168,10 +168,10 @@ class TwoPhaseSettings:
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
     cls_band: float = 0.5        # (C) acts within this distance of the ψ = 1/2 contour (h∞):
                                  # ψ farther out (a mist shed by the nose) is only advected
-    pressure: str = "continuous"   # "discontinuous": Q2-P1disc instead of Taylor-Hood Q2-Q1, so
-                                 # that ∫_K ∇·u = 0 on every cell (the constants are in the
-                                 # pressure space); with Q2-Q1 the cells the interface crosses
-                                 # have cell-mean ∇·u up to 0.8 c/h∞ (measured, docs/front.md)
+    pressure: str = "discontinuous"   # Q2-P1disc, so that ∫_K ∇·u = 0 on every cell (the
+                                 # constants are in the pressure space); "continuous": Taylor-Hood
+                                 # Q2-Q1, whose cells the interface crosses have cell-mean ∇·u up
+                                 # to 0.8 c/h∞ (measured, docs/front.md "Mass cell by cell")
     grad_div: float = 0.0        # γ of a grad-div term γ (∇·u - D)(∇·v) in the momentum equation
                                  # (ρ sqrt(g h∞³) units; D the air escape's divergence): Taylor-Hood
                                  # keeps ∇·u = 0 only weakly, and in the cells the interface

@@ -105,9 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="grain fraction carried in upstream (the conservative transport's inflow value, the "
                          "level set's volume bookkeeping): sharp, 1 below z = h_inf and 0 above (the "
                          "Bagnold flux exactly); tanh, the interface's own profile")
-    ap.add_argument("--pressure", choices=("continuous", "discontinuous"), default="continuous",
-                    help="continuous: Taylor-Hood Q2-Q1; discontinuous: Q2-P1disc, mass-conservative "
-                         "cell by cell")
+    ap.add_argument("--pressure", choices=("continuous", "discontinuous"), default="discontinuous",
+                    help="discontinuous: Q2-P1disc, the flow's mass kept cell by cell; continuous: "
+                         "Taylor-Hood Q2-Q1 (the runs before the thirteenth session)")
     ap.add_argument("--grad-div", type=float, default=0.0,
                     help="γ of a grad-div term γ (div u)(div v) in the momentum equation (rho sqrt(g "
                          "h_inf^3)); 0: none")
