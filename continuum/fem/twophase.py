@@ -15,7 +15,11 @@ Nondimensional (scales of `FrontCase.scales`: h∞, sqrt(g h∞), ρ_b g h∞). 
 with H the smoothed Heaviside of half-width w cells (``ls_width``), r = ρ_a/ρ_b and η_a the
 light fluid's density ratio and viscosity (``rho_ratio``, ``eta_air``): the light fluid stands
 for the air and its effect on the grains is measured (Bagnold under air, tests). The μ(I) part
-is `flow.rheofields`, the same expressions as the single-phase solver.
+is `flow.rheofields`, the same expressions as the single-phase solver. Velocity Q2; pressure
+P1 discontinuous on each quadrilateral (Q2–P1disc, ``pressure``, the default: ∫_K ∇·u = 0 on
+every cell) or Q1 (Taylor–Hood, whose cells the interface crosses, where η jumps by 1e3, keep
+cell means of ∇·u up to 0.8 c/h∞, which set the body's flow through the contour: docs/front.md,
+"Mass cell by cell").
 
 Boundaries: the rough bed moves at -c (no slip in the lab frame), the top z = Z is open,
 ahead (ξ1) the air enters at -c (at rest in the lab); upstream (ξ0) the grains (z ≤ 1) bring the
