@@ -1220,9 +1220,8 @@ class TwoPhaseFront:
             for f in targets.values():
                 f.x.array[m] = 0.0
             return
-        Q = compat.scalar_space(self.msh, 1)
-        vals = {k: fem.Function(Q) for k in targets}
-        ck.remap_groups([ck.plain_group(Q, "W1")], {"W1": {k: v.x.array for k, v in vals.items()}},
+        vals = {k: fem.Function(self.L) for k in targets}     # L is this mesh's Q1 space
+        ck.remap_groups([ck.plain_group(self.L, "W1")], {"W1": {k: v.x.array for k, v in vals.items()}},
                         parts, where, extend_upstream=extend_upstream)
         for k, f in targets.items():
             vals[k].x.scatter_forward()

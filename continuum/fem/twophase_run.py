@@ -194,7 +194,7 @@ def main(argv=None) -> int:
         given = explicit_args(argv)
         for k, v in saved.items():
             if k not in given and hasattr(a, k):
-                setattr(a, k, list(v) if isinstance(v, tuple) else v)
+                setattr(a, k, v)
         mine = run_settings(a)
         diff = {k: (saved.get(k), v) for k, v in mine.items() if saved.get(k) != v}
         if diff:
