@@ -1115,3 +1115,25 @@ def test_remap_onto_a_discontinuous_pressure_interpolates_it_and_a_resume_keeps_
     assert np.all(d.U_n.x.array[md] == 0.0)
     ud = np.asarray(Probe(d.msh, pts)(d.U_n.sub(0).collapse()))
     assert np.abs(ud - ua).max() < 1e-12
+
+
+def test_cell_divergence_measures_the_defect_from_the_air_escapes_intended_divergence():
+    # with air escape, light fluid marked as trapped under grains is given ∇·u = D = -k (1 - H):
+    # the cell means of ∇·u there are D's, by design (0.4-0.85 c/h∞ in the Fr 1 and 3 logs of
+    # the fourteenth session); the defect ∇·u - D still vanishes cell by cell with Q2-P1disc
+    import ufl
+    from dolfinx import fem
+    from continuum.fem import compat
+    tp, _, _ = _front(0.0, t_end=0.05, slip_zone=0.125, interface="conservative",
+                      pressure="discontinuous", air_escape=5.0)
+    X = tp.L.tabulate_dof_coordinates()
+    light = (tp.psi.x.array < 0.5) & (X[:, 1] < 0.3) & (X[:, 0] < 4.5)   # ahead of the tip (3.1)
+    assert light.sum() > 5
+    tp.trapped.x.array[:] = light.astype(float)
+    report = tp.solver.solve()
+    assert report["converged"]
+    u = ufl.split(tp.U)[0]
+    raw = fem.assemble_scalar(compat.form(ufl.div(u) * tp.trapped * ufl.dx))
+    assert raw < -1e-3 * tp.c
+    d = tp.cell_divergence()
+    assert d["cut_max"] < 1e-10 and d["rest_max"] < 1e-10

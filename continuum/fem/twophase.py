@@ -439,6 +439,7 @@ class TwoPhaseFront:
         if s.air_escape > 0:
             div_target = -s.air_escape * self.trapped * (1.0 - H)
             F -= q * s.air_escape * self.trapped * (1.0 - H) * self.dx
+        self._div_target = div_target
         if s.grad_div > 0:
             F += s.grad_div * (ufl.div(u) - div_target) * ufl.div(v) * self.dx
         # open boundaries (the air above the inflow, the top): traction-free, with a backflow
@@ -1044,16 +1045,20 @@ class TwoPhaseFront:
         return self.comm.allreduce(m, op=MPI.MAX) / self.c
 
     def cell_divergence(self) -> dict:
-        """The flow's local mass defect: the cell means |∫_K ∇·u dx| / |K| / c, largest and RMS,
-        over the cells the interface's contour crosses (``cut``) and over the others (``rest``;
-        collective). With Q2-Q1 only ∫ q ∇·u = 0 for continuous q holds, and in the cut cells,
+        """The flow's local mass defect: the cell means |∫_K (∇·u - D) dx| / |K| / c, largest and
+        RMS, over the cells the interface's contour crosses (``cut``) and over the others (``rest``;
+        collective). D is the air escape's intended divergence (0 without it, or with no light
+        fluid trapped). With Q2-Q1 only ∫ q ∇·u = 0 for continuous q holds, and in the cut cells,
         where η jumps by 1e3, the cell means reach O(1) c/h∞; with Q2-P1disc they vanish (the
         constants are in the pressure space)."""
         if not hasattr(self, "_div_forms"):
             D0 = compat.discontinuous_space(self.msh, 0)
             w = ufl.TestFunction(D0)
             u = ufl.split(self.U)[0]
-            self._div_forms = (D0, compat.form(w * ufl.dx), compat.form(ufl.div(u) * w * ufl.dx))
+            # the momentum form's quadrature: D is not a polynomial, and its cell means are
+            # only those of the discrete constraint with the same rule
+            self._div_forms = (D0, compat.form(w * self.dx),
+                               compat.form((ufl.div(u) - self._div_target) * w * self.dx))
         D0, f_vol, f_div = self._div_forms
         vol = fem.assemble_vector(f_vol).array
         div = fem.assemble_vector(f_div).array
