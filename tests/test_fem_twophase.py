@@ -717,6 +717,12 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
     rows = np.genfromtxt(out / "contour_un.csv", delimiter=",", names=True)
     assert len(rows) > 10 and np.all(np.diff(rows["xi"]) >= 0)
     assert np.abs(rows["un_over_c"]).max() == pytest.approx(s["last"]["un_max"], rel=1e-6)
+    # the lengths are the contour's: the polyline's total length is at least the layer's ξ extent
+    # between the inflow and the tip; the binned crossing (away from the contact point) is at
+    # most the pointwise one
+    assert np.all(rows["ds"] > 0) and rows["ds"].sum() > 12.0
+    b = s["normal_velocity_binned"]
+    assert 0.0 <= b["max_away"] <= s["last"]["un_max"] and b["width"] == 1.0
     # the same physics, built directly: the same depth (h_inf from Fr at 28°)
     ref = FrontCase(theta_deg=28.0, froude=2.0)
     assert s["h_inf"] == pytest.approx(ref.h, rel=1e-12)

@@ -203,3 +203,24 @@ def test_grid_mode_amplitude_of_a_sawtooth():
     saw = smooth + 0.03 * (-1.0) ** np.arange(x.size)
     assert grid_mode_amplitude(x[::-1], saw[::-1], -20.0) == pytest.approx(0.03, abs=1e-4)
     assert grid_mode_amplitude(x, saw, -89.0) == 0.0      # fewer than 3 columns
+
+
+def test_windowed_normal_flux_cancels_a_staircase_and_keeps_a_net_crossing():
+    from continuum.physics.twophase import windowed_normal_flux
+    # a contour of segments 0.05 long along ξ ∈ (0, 4): a staircase error alternating ±0.1 c
+    # cancels in every bin of width 1; a net crossing of 0.003 c in ξ ∈ (2, 3) is kept as such
+    xi = np.arange(0.025, 4.0, 0.05)
+    ds = np.full(len(xi), 0.05)
+    un = 0.1 * (-1.0) ** np.arange(len(xi)) + np.where((xi > 2) & (xi < 3), 0.003, 0.0)
+    out = windowed_normal_flux(xi, un, ds, width=1.0)
+    assert out["bins"].shape == (4, 3)
+    assert np.allclose(out["bins"][:, 2], 1.0)
+    assert out["max"] == pytest.approx(0.003, abs=1e-12) and out["xi"] == pytest.approx(2.525)
+    # the length weighting: one long segment of 0.01 and four short ones of -0.04 balance
+    w = windowed_normal_flux([0.1, 0.2, 0.3, 0.4, 0.5], [0.01, -0.04, -0.04, -0.04, -0.04],
+                             [0.4, 0.025, 0.025, 0.025, 0.025])
+    assert w["max"] == pytest.approx(0.0, abs=1e-15)
+    # a contact point's zone is left out (the segments within the radius of (ξc, 0))
+    e = windowed_normal_flux([0.0, 3.9, 3.95], [0.001, 0.5, 0.5], [0.1, 0.05, 0.05],
+                             z=[0.9, 0.01, 0.02], exclude=[4.0], radius=0.2)
+    assert e["max"] == pytest.approx(0.001) and len(e["bins"]) == 1

@@ -1084,13 +1084,13 @@ class TwoPhaseFront:
         own speed (`interface_speed`) can vanish while u·n does not, where the compression holds
         the contour against the flow. Returns the largest |u·n|/c and its point, and the largest
         farther than ``away`` (h∞) from every contact point (the surface without the contact
-        line), with its point. ``profile``: also every segment's (ξ, z, u·n/c), all ranks',
-        ordered by ξ (``profile``, an (N, 3) array)."""
+        line), with its point. ``profile``: also every segment's (ξ, z, u·n/c, length), all
+        ranks', ordered by ξ (``profile``, an (N, 4) array)."""
         xyz, cells = self._q1_geometry()
         f = (self.psi.x.array - 0.5) if self.conservative else self.phi.x.array
         fc = f[cells]
         cut = np.nonzero((fc.min(axis=1) < 0.0) & (fc.max(axis=1) >= 0.0))[0]
-        mids, normals, owners = [], [], []
+        mids, normals, owners, lengths = [], [], [], []
         for k in cut:
             for a, b in zero_contour(xyz[cells[k:k + 1]], fc[k:k + 1]):
                 d = b - a
@@ -1099,17 +1099,18 @@ class TwoPhaseFront:
                     mids.append(0.5 * (a + b))
                     normals.append((-d[1] / L, d[0] / L))
                     owners.append(k)
+                    lengths.append(L)
         best = (0.0, float("nan"), float("nan"))
         best_away = (0.0, float("nan"), float("nan"))
         cps = self.contact_points()
-        rows = np.zeros((0, 3))
+        rows = np.zeros((0, 4))
         if mids:
             m = np.asarray(mids)
             pts = np.zeros((len(m), 3))
             pts[:, :2] = m
             u = np.asarray(self.u_ls.eval(pts, np.asarray(owners, dtype=np.int32))).reshape(len(m), -1)
             un_signed = np.einsum("ij,ij->i", u[:, :2], np.asarray(normals)) / self.c
-            rows = np.c_[m, un_signed]
+            rows = np.c_[m, un_signed, lengths]
             un = np.abs(un_signed)
             j = int(np.argmax(un))
             best = (float(un[j]), float(m[j, 0]), float(m[j, 1]))

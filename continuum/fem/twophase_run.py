@@ -43,7 +43,8 @@ from continuum.fem.probes import Probe
 from continuum.fem.solver import SolverOptions, solve_with_halving
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
 from continuum.front_case import PHYSICS_FLAGS, FrontCase, add_physics_arguments
-from continuum.physics.twophase import front_tip, grid_mode_amplitude, profile_differences
+from continuum.physics.twophase import (front_tip, grid_mode_amplitude, profile_differences,
+                                        windowed_normal_flux)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -381,6 +382,13 @@ def main(argv=None) -> int:
     # mass defect, which sets it in the body with Q2-Q1 (docs/front.md, "Mass cell by cell")
     un_profile = tp.contour_normal_velocity(profile=True)["profile"]
     summary["divergence"] = tp.cell_divergence()
+    # the net crossing per unit length over bins of 1 h∞ away from the contact points: the
+    # pointwise u·n alternates where the cell-by-cell contour steps across rows, the bin mean
+    # keeps a net crossing (a diagnostic beside the criterion, which stays pointwise)
+    win = windowed_normal_flux(un_profile[:, 0], un_profile[:, 2], un_profile[:, 3], width=1.0,
+                               exclude=tp.contact_points(), z=un_profile[:, 1], radius=0.5)
+    summary["normal_velocity_binned"] = {"max_away": win["max"], "xi": win["xi"], "width": 1.0,
+                                         "contact_radius": 0.5}
     budget = tp.column_budget() if tp.budget_ready else None
     if budget is not None:
         summary["column_flux"]["budget"] = budget_summary(budget, col)
@@ -405,7 +413,7 @@ def main(argv=None) -> int:
         if budget is not None:
             write_budget(os.path.join(a.out, "column_budget.csv"), budget, col)
         with open(os.path.join(a.out, "contour_un.csv"), "w") as f:
-            f.write("xi,z,un_over_c\n")     # h_inf; the segments' midpoints, u·n/c (n out of the grains)
+            f.write("xi,z,un_over_c,ds\n")   # h_inf; the segments' midpoints, u·n/c (n out of the grains), lengths
             for r in un_profile:
                 f.write(",".join(f"{v:.8g}" for v in r) + "\n")
         suffix = state_suffix(summary)

@@ -306,3 +306,32 @@ def grid_mode_amplitude(x, h, x_max: float) -> float:
     if hs.size < 3:
         return 0.0
     return float(np.abs(hs[2:] - 2.0 * hs[1:-1] + hs[:-2]).max() / 4.0)
+
+
+def windowed_normal_flux(xi, un, ds, width: float = 1.0, exclude=(), z=None,
+                         radius: float = 0.5) -> dict:
+    """The flow through the contour averaged over bins of ξ of ``width`` (h∞): in each bin
+    Σ u·n ds / Σ ds over the contour's segments (midpoints ``xi``, ``z``, lengths ``ds``), the
+    net crossing per unit length. The contour is piecewise linear cell by cell, so its normal
+    turns by O(h) from segment to segment and the pointwise u·n alternates in sign where the
+    contour steps across node rows: the bin mean cancels that part and keeps a net crossing.
+    Segments within ``radius`` of a point ξ in ``exclude`` (the contact points, on the bed z = 0)
+    are left out. Returns the largest |bin mean|, the bin's centre, and every bin's
+    (centre, mean, total length) as ``bins``."""
+    xi, un, ds = (np.asarray(a, dtype=float) for a in (xi, un, ds))
+    keep = np.ones(len(xi), dtype=bool)
+    zz = np.zeros(len(xi)) if z is None else np.asarray(z, dtype=float)
+    for xc in exclude:
+        keep &= np.hypot(xi - xc, zz) > radius
+    xi, un, ds = xi[keep], un[keep], ds[keep]
+    if len(xi) == 0:
+        return {"max": 0.0, "xi": float("nan"), "bins": np.zeros((0, 3))}
+    k = np.floor((xi - xi.min()) / width).astype(int)
+    L = np.bincount(k, weights=ds)
+    F = np.bincount(k, weights=un * ds)
+    sel = L > 0
+    centres = xi.min() + (np.arange(len(L)) + 0.5) * width
+    mean = np.where(sel, F / np.where(sel, L, 1.0), 0.0)
+    bins = np.c_[centres, mean, L][sel]
+    j = int(np.argmax(np.abs(bins[:, 1])))
+    return {"max": float(abs(bins[j, 1])), "xi": float(bins[j, 0]), "bins": bins}
