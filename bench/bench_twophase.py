@@ -16,11 +16,13 @@ between, `SolverOptions.lag`); the ratio of their times per unit time is printed
 `--interfaces levelset,conservative` times the two interfaces (the conservative one adds a
 transport and a compression solve and one distance per step, and drops the volume correction).
 `--pressures discontinuous,continuous` times the default Q2-P1disc against Taylor-Hood Q2-Q1
-(more pressure DOFs, the same velocity). Every (solver, interface, pressure) triple is timed;
-ratios are against the first.
+(more pressure DOFs, the same velocity). `--line-searches bt,l2,cp,basic` times PETSc's line
+searches (backtracking is the default). Every (solver, interface, pressure, line search) tuple is
+timed; ratios are against the first.
 
 Run:  python bench/bench_twophase.py [--repeat 3] [--steps 40] [--warm 20] [--slip-zone 0.0625]
           [--solvers exact,fast] [--interfaces levelset] [--pressures discontinuous]
+          [--line-searches bt]
 """
 import argparse
 import statistics
@@ -35,15 +37,17 @@ from continuum.front_case import FrontCase
 
 
 SOLVERS = {"exact": dict(rtol=1e-10, lag=1), "fast": dict(rtol=1e-6, lag=5)}
+LINE_SEARCHES = ("bt", "l2", "cp", "basic")
 
 
-def one_run(a, comm, solver, interface="levelset", pressure="discontinuous"):
+def one_run(a, comm, solver, interface="levelset", pressure="discontinuous", line_search="bt"):
     t0 = time.perf_counter()
     case = FrontCase(froude=a.froude, eps_gamma=1e-3, delta_p=1e-3)
     # the defaults of validation/front_twophase.py (27 648 DOFs at dx 0.25, nz 10)
     s = TwoPhaseSettings(length_up=40.0, length_down=25.0, dx_front=a.dx, nz=a.nz, dx_max=1.5,
                          slip_zone=a.slip_zone, interface=interface, pressure=pressure)
-    tp = TwoPhaseFront(case, s, comm=comm, options=SolverOptions(max_it=40, **SOLVERS[solver]))
+    tp = TwoPhaseFront(case, s, comm=comm,
+                       options=SolverOptions(max_it=40, line_search=line_search, **SOLVERS[solver]))
     tp.initial_state()
     setup = time.perf_counter() - t0
     dt, dt_prev, n = 0.005, None, 0
@@ -87,9 +91,11 @@ def main():
     ap.add_argument("--solvers", default="exact,fast")
     ap.add_argument("--interfaces", default="levelset")
     ap.add_argument("--pressures", default="discontinuous")
+    ap.add_argument("--line-searches", default="bt")
     a = ap.parse_args()
     comm = MPI.COMM_WORLD
     solvers, ifaces, pressures = a.solvers.split(","), a.interfaces.split(","), a.pressures.split(",")
+    searches = a.line_searches.split(",")
     bad = [n for n in solvers if n not in SOLVERS]
     if bad:
         raise SystemExit(f"bench_twophase: error: solvers = {bad[0]}: valid are {sorted(SOLVERS)}")
@@ -99,7 +105,10 @@ def main():
     bad = [n for n in pressures if n not in ("discontinuous", "continuous")]
     if bad:
         raise SystemExit(f"bench_twophase: error: pressures = {bad[0]}: valid are discontinuous, continuous")
-    names = [(s, i, p) for s in solvers for i in ifaces for p in pressures]
+    bad = [n for n in searches if n not in LINE_SEARCHES]
+    if bad:
+        raise SystemExit(f"bench_twophase: error: line-searches = {bad[0]}: valid are {', '.join(LINE_SEARCHES)}")
+    names = [(s, i, p, ls) for s in solvers for i in ifaces for p in pressures for ls in searches]
     # interleaved repeats, so that a slow spell of the machine hits every setting alike
     runs = {n: [] for n in names}
     for _ in range(a.repeat):
@@ -115,11 +124,11 @@ def main():
 
 
 def report(a, comm, key, runs):
-    name, iface, pressure = key
+    name, iface, pressure, search = key
     med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
     if comm.rank == 0:
         print(f"two-phase front, Fr = {a.froude:g}, dx {a.dx:g}, nz {a.nz}, {comm.size} rank(s), "
-              f"Newton '{name}' {SOLVERS[name]}, interface {iface}, pressure {pressure}, median of {a.repeat} ({a.steps} steps after "
+              f"Newton '{name}' {SOLVERS[name]}, interface {iface}, pressure {pressure}, line search {search}, median of {a.repeat} ({a.steps} steps after "
               f"{a.warm}):")
         print(f"  DOFs {med['dofs']:.0f}, set-up {med['setup']:.1f} s, {med['per_step']:.3f} s per step, "
               f"{med['per_unit_time']:.1f} s per unit time h_inf/sqrt(g h_inf), "
