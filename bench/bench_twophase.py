@@ -17,12 +17,13 @@ between, `SolverOptions.lag`); the ratio of their times per unit time is printed
 transport and a compression solve and one distance per step, and drops the volume correction).
 `--pressures discontinuous,continuous` times the default Q2-P1disc against Taylor-Hood Q2-Q1
 (more pressure DOFs, the same velocity). `--line-searches bt,l2,cp,basic` times PETSc's line
-searches (backtracking is the default). Every (solver, interface, pressure, line search) tuple is
+searches (backtracking is the default). `--eps` sets the shear-rate regularisation ε_γ (1e-3, the
+validation script's default; the main job uses 1e-2). Every (solver, interface, pressure, line search) tuple is
 timed; ratios are against the first.
 
 Run:  python bench/bench_twophase.py [--repeat 3] [--steps 40] [--warm 20] [--slip-zone 0.0625]
           [--solvers exact,fast] [--interfaces levelset] [--pressures discontinuous]
-          [--line-searches bt]
+          [--line-searches bt] [--eps 1e-3]
 """
 import argparse
 import statistics
@@ -31,6 +32,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
+from continuum.errors import SolveError
 from continuum.fem.solver import SolverOptions
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
 from continuum.front_case import FrontCase
@@ -42,7 +44,7 @@ LINE_SEARCHES = ("bt", "l2", "cp", "basic")
 
 def one_run(a, comm, solver, interface="levelset", pressure="discontinuous", line_search="bt"):
     t0 = time.perf_counter()
-    case = FrontCase(froude=a.froude, eps_gamma=1e-3, delta_p=1e-3)
+    case = FrontCase(froude=a.froude, eps_gamma=a.eps, delta_p=1e-3)
     # the defaults of validation/front_twophase.py (27 648 DOFs at dx 0.25, nz 10)
     s = TwoPhaseSettings(length_up=40.0, length_down=25.0, dx_front=a.dx, nz=a.nz, dx_max=1.5,
                          slip_zone=a.slip_zone, interface=interface, pressure=pressure)
@@ -51,12 +53,19 @@ def one_run(a, comm, solver, interface="levelset", pressure="discontinuous", lin
     tp.initial_state()
     setup = time.perf_counter() - t0
     dt, dt_prev, n = 0.005, None, 0
-    while n < a.warm:                      # the start-up ramp of validation/front_twophase.py
-        n += 1
-        dt = min(dt * 1.2, 0.05) if n > 1 else dt
-        tp.step(dt, dt_prev, "bdf2" if n > 1 else "be")
-        tp.accept(dt, n)
-        dt_prev = dt
+    try:
+        while n < a.warm:                      # the start-up ramp of validation/front_twophase.py
+            n += 1
+            dt = min(dt * 1.2, 0.05) if n > 1 else dt
+            tp.step(dt, dt_prev, "bdf2" if n > 1 else "be")
+            tp.accept(dt, n)
+            dt_prev = dt
+        return _timed(a, tp, n, dt, dt_prev, setup)
+    except SolveError as e:     # a setting that fails is reported, the others still run
+        return {"failed": f"t = {tp.t:.3f}: {str(e)[:160]}"}
+
+
+def _timed(a, tp, n, dt, dt_prev, setup):
     tot = {"newton": 0, "jac": 0.0, "res": 0.0, "lin": 0.0, "solve": 0.0}
     t1 = time.perf_counter()
     t_start = tp.t
@@ -92,6 +101,7 @@ def main():
     ap.add_argument("--interfaces", default="levelset")
     ap.add_argument("--pressures", default="discontinuous")
     ap.add_argument("--line-searches", default="bt")
+    ap.add_argument("--eps", type=float, default=1e-3, help="ε_γ, the shear-rate regularisation")
     a = ap.parse_args()
     comm = MPI.COMM_WORLD
     solvers, ifaces, pressures = a.solvers.split(","), a.interfaces.split(","), a.pressures.split(",")
@@ -125,9 +135,15 @@ def main():
 
 def report(a, comm, key, runs):
     name, iface, pressure, search = key
+    failed = [r["failed"] for r in runs if "failed" in r]
+    if failed:
+        if comm.rank == 0:
+            print(f"Newton '{name}', interface {iface}, pressure {pressure}, line search {search}: "
+                  f"failed at {failed[0]}")
+        return float("nan")
     med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
     if comm.rank == 0:
-        print(f"two-phase front, Fr = {a.froude:g}, dx {a.dx:g}, nz {a.nz}, {comm.size} rank(s), "
+        print(f"two-phase front, Fr = {a.froude:g}, dx {a.dx:g}, nz {a.nz}, ε_γ {a.eps:g}, {comm.size} rank(s), "
               f"Newton '{name}' {SOLVERS[name]}, interface {iface}, pressure {pressure}, line search {search}, median of {a.repeat} ({a.steps} steps after "
               f"{a.warm}):")
         print(f"  DOFs {med['dofs']:.0f}, set-up {med['setup']:.1f} s, {med['per_step']:.3f} s per step, "
