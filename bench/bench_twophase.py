@@ -118,6 +118,8 @@ def main():
     bad = [n for n in searches if n not in LINE_SEARCHES]
     if bad:
         raise SystemExit(f"bench_twophase: error: line-searches = {bad[0]}: valid are {', '.join(LINE_SEARCHES)}")
+    if not (a.eps >= 0.0 and np.isfinite(a.eps)):
+        raise SystemExit(f"bench_twophase: error: eps = {a.eps:g}: valid range is [0, inf)")
     names = [(s, i, p, ls) for s in solvers for i in ifaces for p in pressures for ls in searches]
     # interleaved repeats, so that a slow spell of the machine hits every setting alike
     runs = {n: [] for n in names}
