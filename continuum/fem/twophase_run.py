@@ -385,10 +385,11 @@ def main(argv=None) -> int:
     # the net crossing per unit length over bins of 1 h∞ away from the contact points: the
     # pointwise u·n alternates where the cell-by-cell contour steps across rows, the bin mean
     # keeps a net crossing (a diagnostic beside the criterion, which stays pointwise)
-    win = windowed_normal_flux(un_profile[:, 0], un_profile[:, 2], un_profile[:, 3], width=1.0,
-                               exclude=tp.contact_points(), z=un_profile[:, 1], radius=0.5)
-    summary["normal_velocity_binned"] = {"max_away": win["max"], "xi": win["xi"], "width": 1.0,
-                                         "contact_radius": 0.5}
+    width, radius = 1.0, 0.5
+    win = windowed_normal_flux(un_profile[:, 0], un_profile[:, 2], un_profile[:, 3], width=width,
+                               exclude=tp.contact_points(), z=un_profile[:, 1], radius=radius)
+    summary["normal_velocity_binned"] = {"max_away": win["max"], "xi": win["xi"], "width": width,
+                                         "contact_radius": radius}
     budget = tp.column_budget() if tp.budget_ready else None
     if budget is not None:
         summary["column_flux"]["budget"] = budget_summary(budget, col)
