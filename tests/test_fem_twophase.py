@@ -723,6 +723,11 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
     assert np.all(rows["ds"] > 0) and rows["ds"].sum() > 12.0
     b = s["normal_velocity_binned"]
     assert 0.0 <= b["max_away"] <= s["last"]["un_max"] and b["width"] == 1.0
+    # `stationary`: every criterion but the contour's crossing
+    crit = s["criteria"]
+    assert s["stationary"] == (s["failure"] is None and crit["interface_speed"] and crit["column_flux"]
+                               and crit["volume"])
+    assert s["steady"] == (s["stationary"] and crit["normal_velocity"])
     # the same physics, built directly: the same depth (h_inf from Fr at 28°)
     ref = FrontCase(theta_deg=28.0, froude=2.0)
     assert s["h_inf"] == pytest.approx(ref.h, rel=1e-12)
@@ -818,6 +823,9 @@ def test_contour_normal_velocity_is_the_flow_through_the_interface():
     assert r["max"] == pytest.approx(0.2 + 0.1 * 0.875, rel=1e-12) and r["xi"] == pytest.approx(0.875)
     assert abs(r["z"] - 1.03) < 5e-3 and r["max_away"] == r["max"]    # no contact point
     assert (r["xi_away"], r["z_away"]) == (r["xi"], r["z"])
+    # signed, the normal out of the grains (+z here): every segment's u·n is +(0.2 + 0.1 ξ)
+    P = tp.contour_normal_velocity(profile=True)["profile"]
+    assert np.allclose(P[:, 2], 0.2 + 0.1 * P[:, 0], rtol=1e-12)
     tp.u_ls.interpolate(lambda x: np.vstack([0.3 + 0.0 * x[0], 0.0 * x[0]]))
     assert tp.contour_normal_velocity()["max"] < 1e-14
 

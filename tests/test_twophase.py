@@ -8,8 +8,8 @@ from scipy import integrate
 
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
-from continuum.physics.twophase import (contact_points, distance_to_segments, front_tip,
-                                        graded_nodes, graded_rows, heaviside, heaviside_integral,
+from continuum.physics.twophase import (capsule_distance, capsule_flow, contact_points, distance_to_segments,
+                                        front_tip, graded_nodes, graded_rows, heaviside, heaviside_integral,
                                         layer_shear_rate, layer_velocity, profile_differences,
                                         refine_window, zero_contour)
 
@@ -86,6 +86,15 @@ def test_graded_nodes():
     fine = x >= -8.0 - 1e-12
     assert np.allclose(np.diff(x[fine]), 0.25)
     assert np.diff(x).max() <= 1.5 * 1.5 + 1e-12
+
+
+@pytest.mark.parametrize("x_fine", [-8.0, -7.9, -7.6, -9.0])
+def test_graded_nodes_whose_uniform_part_reaches_x0_end_there(x_fine):
+    # x_fine at (or beyond) x0 once gave a zero-width first cell, or nodes beyond x0
+    x = graded_nodes(-8.0, x_fine, 6.0, 0.25, 1.0)
+    d = np.diff(x)
+    assert x[0] == -8.0 and x[-1] == 6.0 and np.all(x >= -8.0)
+    assert 0.5 * 0.25 < d[0] <= 1.5 * 0.25 + 1e-12 and np.allclose(d[1:], 0.25)
 
 
 @pytest.mark.parametrize("growth", [1.05, 1.1, 1.5])
@@ -224,3 +233,49 @@ def test_windowed_normal_flux_cancels_a_staircase_and_keeps_a_net_crossing():
     e = windowed_normal_flux([0.0, 3.9, 3.95], [0.001, 0.5, 0.5], [0.1, 0.05, 0.05],
                              z=[0.9, 0.01, 0.02], exclude=[4.0], radius=0.2)
     assert e["max"] == pytest.approx(0.001) and len(e["bins"]) == 1
+
+
+def test_capsule_flow_is_divergence_free_and_tangent_to_every_level_set_of_the_distance():
+    geo, U = (-5.0, 2.0, 0.75, 0.4), 0.47
+    # (off the lines x = x1, x2, where the second derivatives jump and a difference across reads it)
+    x, z = np.meshgrid(np.linspace(-7.013, 4.01, 221), np.linspace(0.01, 1.49, 75))
+    h = 1e-6
+    u, w = capsule_flow(x, z, *geo, U)
+    div = (capsule_flow(x + h, z, *geo, U)[0] - capsule_flow(x - h, z, *geo, U)[0]
+           + capsule_flow(x, z + h, *geo, U)[1] - capsule_flow(x, z - h, *geo, U)[1]) / (2 * h)
+    gx = (capsule_distance(x + h, z, *geo) - capsule_distance(x - h, z, *geo)) / (2 * h)
+    gz = (capsule_distance(x, z + h, *geo) - capsule_distance(x, z - h, *geo)) / (2 * h)
+    assert np.abs(div).max() < 1e-7 * U and np.abs(u * gx + w * gz).max() < 1e-7 * U
+    # on the boundary (d = 0): speed U, the top towards +x and the bottom towards -x
+    th = np.linspace(-np.pi / 2, np.pi / 2, 9)
+    xb = np.r_[2.0 + 0.4 * np.cos(th), -5.0 - 0.4 * np.cos(th), -1.0, -1.0]
+    zb = np.r_[0.75 + 0.4 * np.sin(th), 0.75 + 0.4 * np.sin(th), 1.15, 0.35]
+    assert np.allclose(capsule_distance(xb, zb, *geo), 0.0, atol=1e-12)
+    ub, wb = capsule_flow(xb, zb, *geo, U)
+    assert np.allclose(np.hypot(ub, wb), U, rtol=1e-12)
+    assert ub[-2] == pytest.approx(U) and ub[-1] == pytest.approx(-U)
+    # at rest on the axis; far outside, decayed below 1e-3 U
+    assert np.hypot(*capsule_flow(np.array([0.0]), np.array([0.75]), *geo, U)) < 1e-15
+    assert np.hypot(*capsule_flow(np.array([-5.0 - 1.6]), np.array([0.75]), *geo, U)) < 1e-3 * U
+
+
+def test_zero_contour_segments_have_the_positive_region_on_their_right():
+    # random bilinear fields on rectangles, saddles included. Each segment is a chord of the
+    # bilinear zero set, so the check is on the vertices: those right of the chord's line all
+    # have f > 0, or those left of it all f < 0 (a saddle's segment cuts off one corner)
+    rng = np.random.default_rng(3)
+    x0, y0 = rng.uniform(-1, 1, (400, 2)).T
+    hx, hy = rng.uniform(0.1, 0.5, (2, 400))
+    xy = np.stack([np.c_[x0, y0], np.c_[x0 + hx, y0], np.c_[x0, y0 + hy], np.c_[x0 + hx, y0 + hy]], axis=1)
+    f = rng.normal(size=(400, 4))
+    n_checked = n_saddle = 0
+    for k in range(400):
+        segs = zero_contour(xy[k:k + 1], f[k:k + 1])
+        n_saddle += len(segs) == 2
+        for a, b in segs:
+            d = b - a
+            side = d[0] * (xy[k, :, 1] - a[1]) - d[1] * (xy[k, :, 0] - a[0])   # > 0: left
+            right, left = side < 0.0, side > 0.0
+            assert np.all(f[k][right] > 0.0) or np.all(f[k][left] < 0.0)
+            n_checked += 1
+    assert n_checked > 300 and n_saddle > 10

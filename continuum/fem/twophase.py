@@ -809,6 +809,11 @@ class TwoPhaseFront:
         self.U.x.scatter_forward()
         self.U_n.x.array[:] = self.U.x.array
         self.U_nm1.x.array[:] = self.U.x.array
+        self.start_interface()
+
+    def start_interface(self):
+        """From the signed distance φ: ψ (conservative interface) at the discrete equilibrium of
+        (C), and the volume bookkeeping's start."""
         if self.conservative:
             # ψ from the distance, then (C) to its discrete equilibrium (ε varies with n; 20
             # steps left the contact point moving at 12 c in the first step at Fr = 0.5: measured)
@@ -977,16 +982,7 @@ class TwoPhaseFront:
             self.n_trapped = self.update_trapped()
         if self.conservative:
             report = self.solver.solve()
-            self.phi_n.x.array[:] = self.phi.x.array
-            self.advect(dt)
-            self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
-            # n of (C) from the distance at the start of the step: the contour has moved by
-            # |u| dt ≲ 0.03 h∞, the profile spans ~0.2 (a second distance per step cost 9%).
-            # Δτ ∝ dt: (C) is a rate, so that a short step (landing on a snapshot time) is not
-            # sharpened as much as a long one, and a steady state is steady step by step
-            self.compress(dtau=self.s.cls_rate * dt)
-            self._speed = self._contour_speed(dt)
-            self.reinitialise()          # the geometry of the next step
+            self.interface_step(dt)
             return report
         flux_old = self.boundary_flux()
         report = self.solver.solve()
@@ -994,6 +990,32 @@ class TwoPhaseFront:
         self.advect(dt)
         self._pending_flux = 0.5 * (flux_old + self.boundary_flux()) * dt
         return report
+
+    def interface_step(self, dt):
+        """The conservative interface's part of a step, on the current flow U: ψ transported by
+        (2c), sharpened by (C), φ recomputed; the grains' boundary flux is kept for `accept`.
+        A flow step calls it after Newton; with a prescribed flow (`set_flow`) it is the
+        interface scheme alone (`continuum.fem.frozen_flow`)."""
+        self.phi_n.x.array[:] = self.phi.x.array
+        self.advect(dt)
+        self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
+        # n of (C) from the distance at the start of the step: the contour has moved by
+        # |u| dt ≲ 0.03 h∞, the profile spans ~0.2 (a second distance per step cost 9%).
+        # Δτ ∝ dt: (C) is a rate, so that a short step (landing on a snapshot time) is not
+        # sharpened as much as a long one, and a steady state is steady step by step
+        self.compress(dtau=self.s.cls_rate * dt)
+        self._speed = self._contour_speed(dt)
+        self.reinitialise()          # the geometry of the next step
+
+    def set_flow(self, velocity):
+        """Prescribe the velocity (a callable x -> (2, N) array, nondimensional) at every time
+        level, for the interface scheme alone (`interface_step`); the pressure is left as is."""
+        tmp = fem.Function(self.V0)
+        tmp.interpolate(velocity)
+        self.U.sub(0).interpolate(tmp)
+        self.U.x.scatter_forward()
+        for f in (self.U_n, self.U_nm1):
+            f.x.array[:] = self.U.x.array
 
     def accept(self, dt, n_step):
         self.U_nm1.x.array[:] = self.U_n.x.array
@@ -1079,7 +1101,7 @@ class TwoPhaseFront:
     def contour_normal_velocity(self, away: float = 0.5, profile: bool = False) -> dict:
         """The flow through the interface: u·n/c at the midpoints of the interface's contour
         segments (ψ = 1/2, or φ = 0 for the level set), u the advecting velocity of the last step,
-        n the segment's normal (collective). At a steady state the interface is a streamline and
+        n the segment's normal out of the grains (u·n > 0: grains leave; collective). At a steady state the interface is a streamline and
         u·n = 0: the issue's kinematic criterion taken literally. The conservative interface's
         own speed (`interface_speed`) can vanish while u·n does not, where the compression holds
         the contour against the flow. Returns the largest |u·n|/c and its point, and the largest

@@ -363,6 +363,13 @@ def main(argv=None) -> int:
         "physics": {k: getattr(case, k) for k in PHYSICS.values()} | {"h_inf": case.h},
         "c_nondim": tp.c, "h_inf": case.h, "dofs": int(dofs), "t": tp.t, "steps": n,
         "failure": failure, "steady": bool(failure is None and all(crit.values())),
+        # every criterion but the contour's crossing: the interface at rest, the column flux
+        # uniform, the grains kept. On an exact steady streamline the scheme's own contour is
+        # crossed at 0.22 c pointwise and 3.7e-3 c per 1 h∞ bin at nz 10, falling at first order
+        # with the cells (`continuum.fem.frozen_flow`; docs/front.md), so `steady` cannot be
+        # reached on these meshes whatever the flow does; this is the verdict beside it
+        "stationary": bool(failure is None and crit["interface_speed"] and crit["column_flux"]
+                           and crit["volume"]),
         "criteria": crit, "last": last, "settings": s.__dict__, "slip_friction": tp.slip_friction,
         "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
         "wall_time_s": time.perf_counter() - t0,

@@ -106,9 +106,13 @@ def layer_velocity(z, theta: float, rheology, d_over_h: float, phi: float, w: fl
 # ---------------------------------------------------------------- level-set geometry
 def graded_nodes(x0: float, x_fine: float, x1: float, dx: float, dx_max: float,
                  growth: float = 1.08) -> np.ndarray:
-    """Nodes from x0 to x1: uniform dx on [x_fine, x1], growing by ``growth`` towards x0."""
+    """Nodes from x0 to x1: uniform dx on [x_fine, x1], growing by ``growth`` towards x0. Where
+    the uniform part reaches x0 (x_fine within dx of x0, or beyond it) it ends at x0, its first
+    cell between 0.5 and 1.5 dx wide (before, x0 was added to the uniform nodes: a cell of zero
+    width, or nodes beyond x0, and NaN in every form: found with x_fine = x0)."""
     n = max(int(math.ceil((x1 - x_fine) / dx)), 1)
     fine = x1 - dx * np.arange(n + 1)[::-1]
+    fine = fine[fine > x0 + 0.5 * dx]
     out, step, x = [], dx, fine[0]
     while x - step > x0 + 0.5 * min(step * growth, dx_max):
         step = min(step * growth, dx_max)
@@ -172,26 +176,38 @@ def zero_contour(xy: np.ndarray, f: np.ndarray) -> np.ndarray:
 
     ``xy`` (N, 4, 2) and ``f`` (N, 4): vertex coordinates and values in basix order
     (v0 (0,0), v1 (1,0), v2 (0,1), v3 (1,1)). Crossings are linear along the edges; a saddle
-    cell (four crossings) is split by the sign of its centre value.
+    cell (four crossings) is split by the sign of its centre value. Each segment a → b has the
+    region f > 0 on its right, so that (-(b - a)_y, (b - a)_x) / |b - a| is the normal out of
+    f > 0 (out of the grains, for φ or ψ - 1/2). The order in which the edges are met does not
+    give that: it left 6 of a circle's 44 segments the other way round, and a sum of signed u·n
+    over segments mixed the two orientations (found by the frozen-flow check,
+    `continuum.fem.frozen_flow`).
     """
     edges = ((0, 1), (1, 3), (3, 2), (2, 0))      # around the cell
     segs = []
     for k in range(len(f)):
         v = f[k]
-        pts = []
+        pts, pos = [], []
         for a, b in edges:
             fa, fb = v[a], v[b]
             if (fa < 0.0) != (fb < 0.0):
                 t = fa / (fa - fb)
                 pts.append(xy[k, a] + t * (xy[k, b] - xy[k, a]))
+                pos.append(xy[k, b] if fa < 0.0 else xy[k, a])   # the edge's f >= 0 end
         if len(pts) == 2:
-            segs.append(pts)
+            pairs = [(0, 1)]
         elif len(pts) == 4:
             centre = v.mean()
-            if (centre < 0.0) == (v[0] < 0.0):
-                segs += [[pts[0], pts[1]], [pts[2], pts[3]]]
-            else:
-                segs += [[pts[3], pts[0]], [pts[1], pts[2]]]
+            pairs = [(0, 1), (2, 3)] if (centre < 0.0) == (v[0] < 0.0) else [(3, 0), (1, 2)]
+        else:
+            continue
+        for i, j in pairs:
+            p, q = pts[i], pts[j]
+            # a convex cell cut by the segment's line: each vertex lies on its own part's side
+            d, w = q - p, pos[i] - p
+            if d[0] * w[1] - d[1] * w[0] > 0.0:      # the f >= 0 vertex on the left: reverse
+                p, q = q, p
+            segs.append([p, q])
     return np.asarray(segs, dtype=float).reshape(-1, 2, 2)
 
 
@@ -335,3 +351,30 @@ def windowed_normal_flux(xi, un, ds, width: float = 1.0, exclude=(), z=None,
     bins = np.c_[centres, mean, L][sel]
     j = int(np.argmax(np.abs(bins[:, 1])))
     return {"max": float(abs(bins[j, 1])), "xi": float(bins[j, 0]), "bins": bins}
+
+
+def capsule_distance(x, z, x1: float, x2: float, zc: float, R: float):
+    """Signed distance to the capsule {dist((x, z), [x1, x2] × {zc}) ≤ R}, > 0 inside: the grains'
+    region of the frozen-flow check of the interface scheme (`continuum.fem.frozen_flow`), a long
+    body with a flat top and bottom and half-disc ends of radius R."""
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    return R - np.hypot(x - np.clip(x, x1, x2), z - zc)
+
+
+def capsule_flow(x, z, x1: float, x2: float, zc: float, R: float, speed: float):
+    """A steady divergence-free flow whose streamlines are the capsule's level sets: u = ∂Ψ/∂z,
+    w = -∂Ψ/∂x with Ψ = Ψ(d), d = -`capsule_distance` (> 0 outside) and
+
+        Ψ'(d) = U (1 + d/R) exp(-(d/R)²),
+
+    so that u·∇d = 0 everywhere (every level set of d, the interface d = 0 among them, is a
+    streamline), ∇·u = 0, the speed along the interface is U (the top, z > zc, moves towards
+    +x, as a front's surface in its frame; the bottom towards -x), the flow vanishes on the
+    capsule's axis (d = -R, where ∇d turns) and decays outside. Returns (u, w)."""
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    dxp = x - np.clip(x, x1, x2)
+    dzp = z - zc
+    r = np.maximum(np.hypot(dxp, dzp), 1e-300)
+    s = (r - R) / R
+    g = speed * (1.0 + s) * np.exp(-s * s)
+    return g * dzp / r, -g * dxp / r

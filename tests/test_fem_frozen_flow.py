@@ -1,0 +1,84 @@
+"""The conservative interface alone under a frozen exact flow (`continuum.fem.frozen_flow`): the
+exact interface, a capsule's boundary, is a steady streamline, so the scheme's stationary contour
+and what crosses it are the scheme's own (docs/front.md, "The contour's crossing on an exact
+streamline"). The resolution study is `validation/interface_frozen_flow.py`."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx")
+from continuum.errors import ParameterError  # noqa: E402
+from continuum.fem.frozen_flow import FrozenCapsule, run  # noqa: E402
+from continuum.physics.twophase import windowed_normal_flux  # noqa: E402
+
+pytestmark = pytest.mark.fem
+MPIRUN = shutil.which("mpirun") or shutil.which("mpiexec")
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# a short domain: the same stationary contour as the validation's (0.2205 c pointwise, 3.68e-3
+# c binned at nz 10, measured on both), in 26 time units (the upstream-to-outflow transit ~20)
+SHORT = dict(nz=10, t_end=26.0, length_up=3.0, length_down=3.0, x2=1.0)
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return run(FrozenCapsule(**SHORT))
+
+
+def test_the_contour_settles_on_the_frozen_flow_and_keeps_the_grains(serial):
+    r = serial
+    assert r["contour_speed"] < 1e-4                      # stationary (7e-6 c measured)
+    assert abs(r["volume_defect"]) < 1e-12                # the boundary fluxes' bookkeeping, exact
+    assert r["offset_max"] < 0.05                         # on a streamline near the exact one
+
+
+def test_the_stationary_contour_is_crossed_at_the_capsules_end_only(serial):
+    # the exact flow crosses no contour parallel to it: on the flat top, 2 h∞ (5 R) from the
+    # end and away from the inflow, the bins are < 1e-4 c (1.5e-5 measured; 1e-4 at 1.5 h∞). At the end (radius R = 4 rows) the flow enters the
+    # grains as the turn begins and leaves them round it, ~3.7e-3 c over a 1 h∞ bin, with the
+    # contour at rest: held by the compression. The issue's 1e-3 is under that floor at nz 10.
+    r, p = serial, FrozenCapsule(**SHORT)
+    P = r["profile"]
+    flat = (P[:, 1] > p.zc) & (P[:, 0] > -p.length_up + p.inflow_skip) & (P[:, 0] < p.x2 - 2.0)
+    assert flat.sum() > 5
+    b = windowed_normal_flux(P[flat, 0], P[flat, 2], P[flat, 3], 1.0)
+    assert b["max"] < 1e-4
+    assert abs(r["binned_xi"] - (p.x2 + 0.5)) <= 0.75 and 3e-3 < r["binned_max"] < 4.5e-3
+    assert abs(r["un_xi"] - p.x2) <= p.R + 0.01 and 0.15 < r["un_max"] < 0.3
+    assert r["binned_max"] <= r["un_max"]
+
+
+SCRIPT = """
+import json
+from mpi4py import MPI
+from continuum.fem.frozen_flow import FrozenCapsule, run
+r = run(FrozenCapsule(**json.loads('{args}')))
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps({{k: r[k] for k in ("un_max", "binned_max", "offset_mean", "volume_defect",
+                                        "contour_speed")}}))
+"""
+
+
+@pytest.mark.skipif(MPIRUN is None, reason="needs mpirun")
+def test_two_ranks_give_the_serial_contour(serial):
+    env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1",
+           "PYTHONPATH": os.pathsep.join([REPO, os.environ.get("PYTHONPATH", "")])}
+    out = subprocess.run([MPIRUN, "-n", "2", sys.executable, "-c", SCRIPT.format(args=json.dumps(SHORT))],
+                         env=env, capture_output=True, text=True, timeout=600, check=True)
+    r2 = json.loads(out.stdout.strip().splitlines()[-1])
+    for k in ("un_max", "binned_max", "offset_mean"):
+        assert r2[k] == pytest.approx(serial[k], rel=1e-8)
+    assert abs(r2["volume_defect"]) < 1e-12
+
+
+@pytest.mark.parametrize("kw, name", [({"nz": 3}, "nz"), ({"zc": 0.5}, "zc"), ({"x2": 3.5}, "x2"),
+                                      ({"dt": 50.0}, "dt"), ({"R": -0.1}, "R")])
+def test_bad_parameters_are_refused_by_name(kw, name):
+    with pytest.raises(ParameterError) as e:
+        FrozenCapsule(**{**SHORT, **kw})
+    assert name in str(e.value)
