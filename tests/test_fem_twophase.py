@@ -728,6 +728,13 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
     assert s["stationary"] == (s["failure"] is None and crit["interface_speed"] and crit["column_flux"]
                                and crit["volume"])
     assert s["steady"] == (s["stationary"] and crit["normal_velocity"])
+    # measured again from the checkpoint (`--crossing`): the same contour, the same numbers
+    p = subprocess.run([sys.executable, os.path.join(REPO, "validation", "front_twophase.py"), "--crossing",
+                        str(out)], env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    x = json.loads((out / "crossing.json").read_text())
+    assert x["t"] == pytest.approx(0.3) and x["pointwise"]["max"] == pytest.approx(s["last"]["un_max"], rel=1e-9)
+    assert x["binned"]["1"]["max"] == pytest.approx(b["max_away"], rel=1e-9, abs=1e-15)
     # the same physics, built directly: the same depth (h_inf from Fr at 28°)
     ref = FrontCase(theta_deg=28.0, froude=2.0)
     assert s["h_inf"] == pytest.approx(ref.h, rel=1e-12)

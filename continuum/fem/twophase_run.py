@@ -155,11 +155,42 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
                          "(a statistically steady front); writes DIR/average.json and "
                          "DIR/average_comparison.png")
+    ap.add_argument("--crossing", metavar="DIR",
+                    help="the flow through the contour of DIR's checkpoint, measured again (the "
+                         "pointwise max |u·n|/c and its means over bins of 0.5, 1 and 2 h_inf away "
+                         "from the contact points); writes DIR/crossing.json")
     return ap
+
+
+def crossing_of_checkpoint(path: str, widths=(0.5, 1.0, 2.0), radius: float = 0.5, comm=MPI.COMM_WORLD) -> dict:
+    """The contour's crossing of a run's checkpointed state with the current measuring code
+    (`contour_normal_velocity`, `windowed_normal_flux`): summaries written before the contour's
+    segments were oriented (fifteenth session) mixed the normals' signs in the bins."""
+    a = args_of_checkpoint(path)
+    tp = TwoPhaseFront(make_case(a), settings_from_args(a), comm=comm)
+    tp.load_checkpoint(path)
+    tp.u_ls.interpolate(tp.U.sub(0))      # the advecting velocity of the next step (`advect`)
+    tp.u_ls.x.scatter_forward()
+    r = tp.contour_normal_velocity(profile=True)
+    P = r.pop("profile")
+    cps = tp.contact_points()
+    bins = {}
+    for w in widths:
+        b = windowed_normal_flux(P[:, 0], P[:, 2], P[:, 3], width=w, exclude=cps, z=P[:, 1], radius=radius)
+        bins[f"{w:g}"] = {"max": b["max"], "xi": b["xi"]}
+    return {"t": tp.t, "pointwise": r, "binned": bins, "contact_points": cps.tolist(),
+            "contact_radius": radius}
 
 
 def main(argv=None) -> int:
     a = build_parser().parse_args(argv)
+    if a.crossing:
+        res = crossing_of_checkpoint(a.crossing)
+        if MPI.COMM_WORLD.rank == 0:
+            with open(os.path.join(a.crossing, "crossing.json"), "w") as f:
+                json.dump(res, f, indent=1)
+            print(json.dumps(res, indent=1))
+        return 0
     if a.average:
         res = average_front(a.average[0], float(a.average[1]))
         with open(os.path.join(a.average[0], "average.json"), "w") as f:
