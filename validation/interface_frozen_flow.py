@@ -1,12 +1,15 @@
 """The conservative interface under a frozen flow whose streamline is known: what the contour's
 crossing u·n is worth as a steady-state criterion (`continuum.fem.frozen_flow`).
 
-The flow is prescribed, divergence-free, with the boundary of a capsule (flat top and bottom,
-half-disc ends of radius R = 0.4 h∞) a streamline, at the front's speed c; the exact interface
+The flow is prescribed, divergence-free, with the boundary of a capsule a streamline (its top at
+z = 1 coming in through the inflow and moving at the front's speed c towards its end, a half
+disc of radius R = 0.4 h∞ at ξ = 2, its bottom at z = 0.2 going back out): the exact interface
 is steady and nothing crosses it. The scheme's ψ = 1/2 contour is marched from the exact
 capsule to t_end at each resolution (the fronts' ε, cells, time step), and measured: its largest
-pointwise |u·n|/c, its largest 1 h∞ bin mean (top and bottom apart), its offset from the exact
-boundary, its speed, the grain volume. Writes results/interface_frozen_flow/:
+pointwise |u·n|/c and its largest 1 h∞ bin mean (top and bottom apart; both away from the
+inflow's first h∞, where the sharp inflow value relaxes), its offset from the exact
+boundary, its speed, the grain volume, and the column budget's grain flux (zero for the exact
+solution: the floor of the fronts' column-flux criterion). Writes results/interface_frozen_flow/:
 - crossing.csv: one row per nz;
 - contour_nz<N>.csv: the last contour (xi, z, un_over_c, ds, offset);
 - interface_frozen_flow.png: u·n/c along the contour (top and bottom) per nz, and the measures
@@ -14,7 +17,7 @@ boundary, its speed, the grain volume. Writes results/interface_frozen_flow/:
 - summary.json: the rows, the observed orders between successive resolutions, the settings.
 
 Run:  python validation/interface_frozen_flow.py [--nz 10,20,40] [--t-end 40] [--dt 0.05]
-      [--out results/interface_frozen_flow]        (nz 40 takes ~6 min serial; mpirun works)
+      [--out results/interface_frozen_flow]        (nz 40 takes ~9 min serial; mpirun works)
 """
 from __future__ import annotations
 
@@ -95,8 +98,9 @@ def main(argv=None) -> int:
         write_table(out / f"contour_nz{p.nz}.csv",
                     {"xi": P[:, 0], "z": P[:, 1], "un_over_c": P[:, 2], "ds": P[:, 3],
                      "offset": capsule_distance(P[:, 0], P[:, 1], *geo)}, comm)
-    keys = ("nz", "dx", "dz", "eps", "psi_dofs", "steps", "t", "un_max", "un_xi", "un_z", "binned_max",
-            "binned_xi", "binned_part", "offset_mean", "offset_max", "contour_speed", "volume_defect",
+    keys = ("nz", "dx", "dz", "eps", "psi_dofs", "steps", "t", "un_max", "un_xi", "un_z", "un_max_all", "binned_max",
+            "binned_xi", "binned_part", "offset_mean", "offset_max", "column_flux_max", "column_flux_xi",
+            "column_budget_closure", "contour_speed", "volume_defect",
             "wall_time_s")
     rows = [{k: r[k] for k in keys} for r in results]
     write_table(out / "crossing.csv", {k: [row[k] for row in rows] for k in keys}, comm)
@@ -113,7 +117,7 @@ def main(argv=None) -> int:
         for row in rows:
             print(f"nz {row['nz']:3d}  max|u.n|/c {row['un_max']:.3e}  binned {row['binned_max']:.3e} "
                   f"({row['binned_part']} {row['binned_xi']:.1f})  offset mean {row['offset_mean']:.2e} "
-                  f"max {row['offset_max']:.2e}  speed {row['contour_speed']:.2e}  dV {row['volume_defect']:.1e} "
+                  f"max {row['offset_max']:.2e}  column flux {row['column_flux_max']:.2e} c h  speed {row['contour_speed']:.2e}  dV {row['volume_defect']:.1e} "
                   f"({row['wall_time_s']:.0f} s)")
         if summary["orders"]:
             print("orders:", {k: [round(v, 2) for v in vs] for k, vs in summary["orders"].items()})

@@ -10,9 +10,9 @@ interface scheme's. This check takes the flow out. The velocity is prescribed,
     u = ∇⊥Ψ,   Ψ'(d) = U (1 + d/R) exp(-(d/R)²),   d = -capsule_distance             (F)
 
 (`physics.twophase.capsule_flow`): divergence-free, with every level set of the distance to a
-capsule (a body with a flat top and bottom and half-disc ends of radius R, the grains) a
-streamline, the speed along the capsule's boundary U = c, the top moving towards +ξ and the
-bottom back, as a front's surface and bed flow do in its frame. The exact interface is the
+capsule (the grains: a body with a flat top and bottom and a half-disc end of radius R, reaching
+upstream past the inflow) a streamline, the speed along the capsule's boundary U = c, the top
+moving towards +ξ and the bottom back, as a front's surface and bed flow do in its frame. The exact interface is the
 capsule's boundary and it is steady, so whatever the scheme's ψ = 1/2 contour does is the
 scheme's error: its crossing u·n/c (pointwise, and averaged over bins of ξ on the top and the
 bottom separately, as `windowed_normal_flux` does on a front), its offset |d| from the exact
@@ -125,8 +125,13 @@ def run(p: FrozenCapsule, comm=MPI.COMM_WORLD, every: float = 1.0, log=None) -> 
         r = tp.contour_normal_velocity(profile=True)
         P = r["profile"]
         off = np.abs(capsule_distance(P[:, 0], P[:, 1], *geo))
-        b = _binned_top_bottom(P, p.zc, p.bin_width, -p.length_up + p.inflow_skip)
-        return {"t": tp.t, "un_max": r["max"], "un_xi": r["xi"], "un_z": r["z"],
+        xi_min = -p.length_up + p.inflow_skip
+        b = _binned_top_bottom(P, p.zc, p.bin_width, xi_min)
+        # the pointwise largest away from the inflow too (its sharp ψ reads 0.1 c there)
+        far = np.nonzero(P[:, 0] >= xi_min)[0]
+        j = far[int(np.argmax(np.abs(P[far, 2])))]
+        return {"t": tp.t, "un_max": float(abs(P[j, 2])), "un_xi": float(P[j, 0]), "un_z": float(P[j, 1]),
+                "un_max_all": r["max"],
                 "binned_max": b["max"], "binned_xi": b["xi"], "binned_part": b["part"],
                 "offset_max": float(off.max()), "offset_mean": float(np.sum(off * P[:, 3]) / np.sum(P[:, 3])),
                 "contour_speed": tp._speed if tp.t > 0 else 0.0,
@@ -147,12 +152,21 @@ def run(p: FrozenCapsule, comm=MPI.COMM_WORLD, every: float = 1.0, log=None) -> 
                 log(f"nz {p.nz} t {h['t']:.2f} un_max {h['un_max']:.3e} binned {h['binned_max']:.3e} "
                     f"offset {h['offset_mean']:.2e} speed {h['contour_speed']:.2e} dV {h['volume_defect']:.1e}")
     last, P = measure()
+    # the column budget of the last step (`TwoPhaseFront.column_budget`): the exact solution's
+    # grain flux across every column vanishes (Ψ is 0 on both crossings of the capsule's
+    # boundary), so the scheme's is what SUPG and the compression carry, the floor of the
+    # fronts' column-flux criterion (1e-3 c h∞) at a bend of radius R
+    bud = tp.column_budget()
+    far = bud["xi"] >= -p.length_up + p.inflow_skip
+    k = int(np.argmax(np.abs(bud["flux"][far])))
+    last.update(column_flux_max=float(abs(bud["flux"][far][k]) / tp.c), column_flux_xi=float(bud["xi"][far][k]),
+                column_budget_closure=float(np.abs(bud["closure"]).max()))
     dofs = tp.L.dofmap.index_map.size_global
     return {"nz": p.nz, "dx": p.dx, "dz": 1.0 / p.nz, "c": tp.c, "eps": p.cls_eps / p.nz,
             "psi_dofs": int(dofs), "steps": n_steps, **last, "history": history, "profile": P}
 
 
-def rates(results: list[dict], keys=("un_max", "binned_max", "offset_mean", "offset_max")) -> dict:
+def rates(results: list[dict], keys=("un_max", "binned_max", "offset_mean", "offset_max", "column_flux_max")) -> dict:
     """Observed orders log(e_coarse / e_fine) / log(h_coarse / h_fine) between successive
     resolutions (results ordered coarse to fine)."""
     out = {}
