@@ -56,6 +56,8 @@ class FrozenCapsule:
     inflow_skip: float = 1.0    # the bins leave out ξ < -length_up + inflow_skip (the inflow's
                                 # sharp ψ relaxing to the compression's profile)
     cls_eps: float = 0.5        # ε of (C) in cells along n, the fronts' value
+    cls_eps_abs: float | None = None   # or one ε in h∞ everywhere (the profile resolved better
+                                # and better as the cells shrink)
 
     # the front's domain, around the capsule: (-length_up, length_down) × (0, height)
     length_up: float = 4.0
@@ -112,7 +114,7 @@ def run(p: FrozenCapsule, comm=MPI.COMM_WORLD, every: float = 1.0, log=None) -> 
     case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
     s = TwoPhaseSettings(length_up=p.length_up, length_down=p.length_down, height=p.height,
                          refine_up=p.length_up, dx_front=p.dx, dx_max=p.dx, nz=p.nz, bed_refine=1,
-                         interface="conservative", cls_eps=p.cls_eps)
+                         interface="conservative", cls_eps=p.cls_eps, cls_eps_abs=p.cls_eps_abs)
     tp = TwoPhaseFront(case, s, comm)
     geo = p.geometry
     tp.set_flow(lambda x: np.vstack(capsule_flow(x[0], x[1], *geo, tp.c)))
@@ -162,7 +164,7 @@ def run(p: FrozenCapsule, comm=MPI.COMM_WORLD, every: float = 1.0, log=None) -> 
     last.update(column_flux_max=float(abs(bud["flux"][far][k]) / tp.c), column_flux_xi=float(bud["xi"][far][k]),
                 column_budget_closure=float(np.abs(bud["closure"]).max()))
     dofs = tp.L.dofmap.index_map.size_global
-    return {"nz": p.nz, "dx": p.dx, "dz": 1.0 / p.nz, "c": tp.c, "eps": p.cls_eps / p.nz,
+    return {"nz": p.nz, "dx": p.dx, "dz": 1.0 / p.nz, "c": tp.c, "eps": p.cls_eps / p.nz if p.cls_eps_abs is None else p.cls_eps_abs,
             "psi_dofs": int(dofs), "steps": n_steps, **last, "history": history, "profile": P}
 
 
