@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("dolfinx")
 from continuum.errors import ParameterError  # noqa: E402
-from continuum.fem.frozen_flow import FrozenCapsule, run  # noqa: E402
+from continuum.fem.frozen_flow import FrozenCapsule, FrozenWedge, run, run_wedge  # noqa: E402
 from continuum.physics.twophase import windowed_normal_flux  # noqa: E402
 
 pytestmark = pytest.mark.fem
@@ -82,3 +82,13 @@ def test_bad_parameters_are_refused_by_name(kw, name):
     with pytest.raises(ParameterError) as e:
         FrozenCapsule(**{**SHORT, **kw})
     assert name in str(e.value)
+
+
+def test_the_diffuse_contact_point_creeps_ahead_of_the_flows_stagnation_point_at_first_order():
+    # the exact contact point stands still (a stagnation point of the frozen flow); the scheme's
+    # moves ahead by itself: 0.14 c at nz 10, 0.07 c at nz 20 (measured; docs/front.md). On a
+    # front the flow must cross the contour there to hold it, as the contact zone's 0.1 c does
+    v = [run_wedge(FrozenWedge(nz=nz, t_end=8.0)) for nz in (10, 20)]
+    assert 0.1 < v[0]["contact_speed"] < 0.2 and 0.04 < v[1]["contact_speed"] < 0.1
+    assert 1.5 < v[0]["contact_speed"] / v[1]["contact_speed"] < 2.6
+    assert all(abs(r["volume_defect"]) < 1e-12 for r in v)

@@ -9,7 +9,7 @@ from scipy import integrate
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
 from continuum.physics.twophase import (capsule_distance, capsule_flow, contact_points, distance_to_segments,
-                                        front_tip, graded_nodes, graded_rows, heaviside, heaviside_integral,
+                                        front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, heaviside, heaviside_integral,
                                         layer_shear_rate, layer_velocity, profile_differences,
                                         refine_window, zero_contour)
 
@@ -279,3 +279,21 @@ def test_zero_contour_segments_have_the_positive_region_on_their_right():
             assert np.all(f[k][right] > 0.0) or np.all(f[k][left] < 0.0)
             n_checked += 1
     assert n_checked > 300 and n_saddle > 10
+
+
+def test_wedge_flow_is_divergence_free_with_the_bed_and_the_surface_streamlines():
+    a, xc, U = -2.0, 1.0, 0.47
+    x, z = np.meshgrid(np.linspace(-3.013, 2.99, 151), np.linspace(0.0, 1.5, 61))
+    h = 1e-6
+    div = (wedge_flow(x + h, z, a, xc, U)[0] - wedge_flow(x - h, z, a, xc, U)[0]
+           + wedge_flow(x, z + h, a, xc, U)[1] - wedge_flow(x, z - h, a, xc, U)[1]) / (2 * h)
+    assert np.abs(div).max() < 1e-7
+    xs = np.linspace(-2.99, 0.99, 200)
+    H = wedge_height(xs, a, xc)
+    u, w = wedge_flow(xs, H, a, xc, U)
+    dH = (wedge_height(xs + h, a, xc) - wedge_height(xs - h, a, xc)) / (2 * h)
+    assert np.abs(w - u * dH).max() < 1e-7           # tangent to z = H
+    assert np.allclose(u, U * H) and np.all(wedge_flow(xs, 0.0 * xs, a, xc, U)[1] == 0.0)
+    # the contact point is a stagnation point; ahead the air moves at 2 U z along the dry bed
+    assert np.hypot(*wedge_flow(np.array([xc]), np.array([0.0]), a, xc, U)) == 0.0
+    assert wedge_height(np.array([xc + 0.5]), a, xc)[0] == 0.0

@@ -12,8 +12,10 @@ boundary, its speed, the grain volume, and the column budget's grain flux (zero 
 solution: the floor of the fronts' column-flux criterion). Writes results/interface_frozen_flow/:
 - crossing.csv: one row per nz;
 - contour_nz<N>.csv: the last contour (xi, z, un_over_c, ds, offset);
-- interface_frozen_flow.png: u·n/c along the contour (top and bottom) per nz, and the measures
-  against the cell size;
+- wedge.csv: the contact point under a frozen front-like flow whose contact point is a
+  stagnation point (`FrozenWedge`): its own speed per nz;
+- interface_frozen_flow.png: u·n/c along the contour (top and bottom) per nz, the measures
+  against the cell size, and the wedge's contact point against time;
 - summary.json: the rows, the observed orders between successive resolutions, the settings.
 
 Run:  python validation/interface_frozen_flow.py [--nz 10,20,40] [--t-end 40] [--dt 0.05]
@@ -36,6 +38,7 @@ def parse(argv):
     ap.add_argument("--nz", default="10,20,40", help="resolutions (rows per h_inf), comma-separated")
     ap.add_argument("--t-end", type=float, default=40.0)
     ap.add_argument("--dt", type=float, default=0.05)
+    ap.add_argument("--wedge-t-end", type=float, default=10.0, help="the wedge's run (the contact point's speed)")
     ap.add_argument("--out", default="results/interface_frozen_flow")
     a = ap.parse_args(argv)
     try:
@@ -45,11 +48,11 @@ def parse(argv):
     return ap, a
 
 
-def figure(path, results, summary):
+def figure(path, results, wedges, summary):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [1.6, 1]})
+    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(16, 4.2), gridspec_kw={"width_ratios": [1.6, 1, 1]})
     zc = summary["settings"]["zc"]
     for r in results:
         P = r["profile"]
@@ -61,12 +64,24 @@ def figure(path, results, summary):
     ax.legend(fontsize=7, ncol=2)
     h = np.array([1.0 / r["nz"] for r in results])
     for key, lab in (("un_max", "max |u·n|/c"), ("binned_max", "max |1 h∞ bin mean| / c"),
-                     ("offset_mean", "mean offset / h∞"), ("offset_max", "max offset / h∞")):
+                     ("offset_mean", "mean offset / h∞"), ("offset_max", "max offset / h∞"),
+                     ("column_flux_max", "max |column flux| / (c h∞)")):
         bx.loglog(h, [r[key] for r in results], "o-", label=lab)
     bx.loglog(h, 1e-3 * np.ones_like(h), "k--", lw=0.8, label="the issue's 1e-3")
     bx.set_xlabel("row height 1/nz (h∞)")
+    bx.set_xticks(h, minor=False)
+    bx.set_xticks([], minor=True)
+    bx.set_xticklabels([f"1/{r['nz']}" for r in results])
     bx.invert_xaxis()
     bx.legend(fontsize=7)
+    for w in wedges:
+        H = w["history"]
+        cx.plot(H[:, 0], H[:, 1], label=f"nz {w['nz']}: {w['contact_speed']:.3f} c")
+    cx.axhline(wedges[0]["contact_start"] if wedges else 0.0, color="k", ls="--", lw=0.8, label="exact (at rest)")
+    cx.set_xlabel("t")
+    cx.set_ylabel("contact point ξ / h∞")
+    cx.set_title("wedge: the contact point a stagnation point")
+    cx.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -77,12 +92,13 @@ def main(argv=None) -> int:
     from mpi4py import MPI
 
     from continuum.errors import ParameterError
-    from continuum.fem.frozen_flow import FrozenCapsule, rates, run
+    from continuum.fem.frozen_flow import FrozenCapsule, FrozenWedge, rates, run, run_wedge
     from continuum.io.results import prepare, write_summary, write_table
     from continuum.physics.twophase import capsule_distance
     comm = MPI.COMM_WORLD
     try:
         params = [FrozenCapsule(nz=n, t_end=a.t_end, dt=a.dt) for n in a.nz_list]
+        wparams = [FrozenWedge(nz=n, t_end=a.wedge_t_end, dt=a.dt) for n in a.nz_list]
     except ParameterError as e:
         ap.exit(2, f"interface_frozen_flow: error: {e}\n")
     out = prepare(a.out, comm)
@@ -98,6 +114,14 @@ def main(argv=None) -> int:
         write_table(out / f"contour_nz{p.nz}.csv",
                     {"xi": P[:, 0], "z": P[:, 1], "un_over_c": P[:, 2], "ds": P[:, 3],
                      "offset": capsule_distance(P[:, 0], P[:, 1], *geo)}, comm)
+    wedges = []
+    for p in wparams:
+        t0 = time.perf_counter()
+        w = run_wedge(p, comm, log=lambda s: say(s, flush=True))
+        w["wall_time_s"] = time.perf_counter() - t0
+        wedges.append(w)
+    wkeys = ("nz", "dx", "dz", "contact_speed", "contact_start", "contact_end", "volume_defect", "wall_time_s")
+    write_table(out / "wedge.csv", {k: [w[k] for w in wedges] for k in wkeys}, comm)
     keys = ("nz", "dx", "dz", "eps", "psi_dofs", "steps", "t", "un_max", "un_xi", "un_z", "un_max_all", "binned_max",
             "binned_xi", "binned_part", "offset_mean", "offset_max", "column_flux_max", "column_flux_xi",
             "column_budget_closure", "contour_speed", "volume_defect",
@@ -105,7 +129,9 @@ def main(argv=None) -> int:
     rows = [{k: r[k] for k in keys} for r in results]
     write_table(out / "crossing.csv", {k: [row[k] for row in rows] for k in keys}, comm)
     p0 = params[0]
-    summary = {"case": "interface_frozen_flow", "rows": rows, "orders": rates(results) if len(results) > 1 else {},
+    summary = {"case": "interface_frozen_flow", "rows": rows,
+               "wedge": [{k: w[k] for k in wkeys} for w in wedges],
+               "wedge_settings": {"length": wparams[0].length, "xc": wparams[0].xc, "t_end": a.wedge_t_end}, "orders": rates(results) if len(results) > 1 else {},
                "settings": {"x1": p0.geometry[0], "x2": p0.x2, "zc": p0.zc, "R": p0.R, "speed_over_c": 1.0,
                             "t_end": a.t_end, "dt": a.dt, "bin_width": p0.bin_width, "inflow_skip": p0.inflow_skip, "length_up": p0.length_up,
                             "length_down": p0.length_down, "cls_eps_cells": p0.cls_eps,
@@ -113,12 +139,15 @@ def main(argv=None) -> int:
                "units": "lengths h_inf, velocities c (the Fr 0.5 case's), times h_inf/sqrt(g h_inf)"}
     write_summary(out / "summary.json", summary, comm)
     if comm.rank == 0:
-        figure(out / "interface_frozen_flow.png", results, summary)
+        figure(out / "interface_frozen_flow.png", results, wedges, summary)
         for row in rows:
             print(f"nz {row['nz']:3d}  max|u.n|/c {row['un_max']:.3e}  binned {row['binned_max']:.3e} "
                   f"({row['binned_part']} {row['binned_xi']:.1f})  offset mean {row['offset_mean']:.2e} "
                   f"max {row['offset_max']:.2e}  column flux {row['column_flux_max']:.2e} c h  speed {row['contour_speed']:.2e}  dV {row['volume_defect']:.1e} "
                   f"({row['wall_time_s']:.0f} s)")
+        for w in wedges:
+            print(f"wedge nz {w['nz']:3d}  the contact point moves at {w['contact_speed']:.4f} c "
+                  f"({w['contact_start']:.3f} -> {w['contact_end']:.3f})  dV {w['volume_defect']:.1e}")
         if summary["orders"]:
             print("orders:", {k: [round(v, 2) for v in vs] for k, vs in summary["orders"].items()})
         print(f"wrote {out}")

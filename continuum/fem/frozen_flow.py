@@ -32,7 +32,8 @@ import numpy as np
 from mpi4py import MPI
 
 from continuum.errors import ParameterError, require_positive
-from continuum.physics.twophase import capsule_distance, capsule_flow, windowed_normal_flux
+from continuum.physics.twophase import (capsule_distance, capsule_flow, wedge_flow, wedge_height,
+                                        windowed_normal_flux)
 
 
 @dataclass(frozen=True)
@@ -176,3 +177,73 @@ def rates(results: list[dict], keys=("un_max", "binned_max", "offset_mean", "off
         out[k] = [math.log(a[k] / b[k]) / math.log(b["nz"] / a["nz"]) if a[k] > 0 and b[k] > 0 else float("nan")
                   for a, b in zip(results[:-1], results[1:])]
     return out
+
+
+@dataclass(frozen=True)
+class FrozenWedge:
+    """The contact point under a frozen flow (`physics.twophase.wedge_flow`): a front of height 1
+    whose surface falls as 1 - s² over ``length`` to a contact point at ``xc`` (slope
+    2/length there), the bed and the surface streamlines, the contact point a stagnation point.
+    The exact contact point stands still; the diffuse one's motion is the scheme's."""
+
+    nz: int = 10
+    dx_cells: float = 1.25
+    length: float = 3.0
+    xc: float = 1.0
+    t_end: float = 10.0
+    dt: float = 0.05
+    length_down: float = 3.0
+    height: float = 1.5
+
+    def __post_init__(self):
+        if not isinstance(self.nz, int) or self.nz < 4:
+            raise ParameterError("nz", self.nz, "integers >= 4")
+        for name in ("dx_cells", "length", "t_end", "dt", "length_down"):
+            require_positive(name, getattr(self, name))
+        if not 0.0 < self.xc < self.length_down - 1.0:
+            raise ParameterError("xc", self.xc, f"(0, length_down - 1 = {self.length_down - 1.0:g}) h_inf")
+        if not 0.0 < self.dt <= self.t_end:
+            raise ParameterError("dt", self.dt, f"(0, t_end = {self.t_end:g}]")
+
+    @property
+    def length_up(self) -> float:
+        return self.length - self.xc + 2.0      # 2 h∞ of flat layer behind the slope's start
+
+
+def run_wedge(p: FrozenWedge, comm=MPI.COMM_WORLD, every: float = 1.0, log=None) -> dict:
+    """March the conservative interface under the wedge flow from the exact front; returns the
+    contact points' history (the largest is the front's; more are holes and sheets) and the
+    leading one's mean speed over the second half of the run, in c (collective)."""
+    from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+    from continuum.front_case import FrontCase
+
+    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+    s = TwoPhaseSettings(length_up=p.length_up, length_down=p.length_down, height=p.height,
+                         refine_up=p.length_up, dx_front=p.dx_cells / p.nz, dx_max=p.dx_cells / p.nz,
+                         nz=p.nz, bed_refine=1, interface="conservative")
+    tp = TwoPhaseFront(case, s, comm)
+    a = p.xc - p.length
+    tp.set_flow(lambda x: np.vstack(wedge_flow(x[0], x[1], a, p.xc, tp.c)))
+    tp.phi.interpolate(lambda x: np.where(x[0] < p.xc, wedge_height(x[0], a, p.xc) - x[1],
+                                          -np.hypot(x[0] - p.xc, x[1]) - 1e-3))
+    tp.phi.x.array[:] = tp.signed_distance(tp.phi.x.array)
+    tp.phi.x.scatter_forward()
+    tp.start_interface()
+    n_steps = int(math.ceil(p.t_end / p.dt - 1e-9))
+    k_every = max(1, int(round(every / p.dt)))
+    hist = [(0.0, float(tp.contact_points().max()), len(tp.contact_points()))]
+    for n in range(1, n_steps + 1):
+        dt = min(p.dt, p.t_end - tp.t)
+        tp.interface_step(dt)
+        tp.accept(dt, n)
+        if n % k_every == 0 or n == n_steps:
+            cps = tp.contact_points()
+            hist.append((tp.t, float(cps.max()) if len(cps) else float("nan"), len(cps)))
+            if log is not None:
+                log(f"wedge nz {p.nz} t {tp.t:.2f} contact {hist[-1][1]:.4f} ({len(cps)} points)")
+    H = np.array(hist)
+    late = H[:, 0] >= 0.5 * p.t_end
+    speed = np.polyfit(H[late, 0], H[late, 1], 1)[0] / tp.c
+    return {"nz": p.nz, "dx": p.dx_cells / p.nz, "dz": 1.0 / p.nz, "contact_speed": float(speed),
+            "contact_start": float(H[0, 1]), "contact_end": float(H[-1, 1]),
+            "volume_defect": tp.volume() / tp.V_target - 1.0, "history": H}

@@ -378,3 +378,22 @@ def capsule_flow(x, z, x1: float, x2: float, zc: float, R: float, speed: float):
     s = (r - R) / R
     g = speed * (1.0 + s) * np.exp(-s * s)
     return g * dzp / r, -g * dxp / r
+
+
+def wedge_height(x, a: float, xc: float):
+    """H(ξ) = 1 upstream of a, 1 - s² with s = (ξ - a)/(xc - a) on [a, xc], 0 beyond: a front
+    with a flat top, a finite slope 2/(xc - a) at its contact point xc, and a dry bed ahead."""
+    s = np.clip((np.asarray(x, dtype=float) - a) / (xc - a), 0.0, 1.0)
+    return 1.0 - s * s
+
+
+def wedge_flow(x, z, a: float, xc: float, speed: float):
+    """The front-like flow of the frozen-flow check: u = ∂Ψ/∂z, w = -∂Ψ/∂ξ with
+    Ψ = U z (z - H(ξ)) (`wedge_height`). Divergence-free; the bed z = 0 and the surface z = H are
+    streamlines (Ψ = 0); the surface moves at U H towards the tip, the bed under the grains at
+    -U H back, and the contact point (xc, 0) is a stagnation point of the flow: a diffuse contact
+    point that moves does so by itself. Returns (u, w)."""
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    s = (x - a) / (xc - a)
+    dH = np.where((s > 0.0) & (s < 1.0), -2.0 * s / (xc - a), 0.0)
+    return speed * (2.0 * z - wedge_height(x, a, xc)), speed * z * dH
