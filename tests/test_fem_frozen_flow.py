@@ -92,3 +92,12 @@ def test_the_diffuse_contact_point_creeps_ahead_of_the_flows_stagnation_point_at
     assert 0.1 < v[0]["contact_speed"] < 0.2 and 0.04 < v[1]["contact_speed"] < 0.1
     assert 1.5 < v[0]["contact_speed"] / v[1]["contact_speed"] < 2.6
     assert all(abs(r["volume_defect"]) < 1e-12 for r in v)
+
+
+def test_interface_step_is_the_conservative_interfaces_only():
+    from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+    from continuum.front_case import FrontCase
+    tp = TwoPhaseFront(FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3),
+                       TwoPhaseSettings(length_down=1.0, dx_front=0.5, nz=4, bed_refine=1), layer=True)
+    with pytest.raises(ParameterError, match="interface"):
+        tp.interface_step(0.05)

@@ -137,17 +137,17 @@ def run(p: FrozenCapsule, comm=MPI.COMM_WORLD, every: float = 1.0, log=None) -> 
                 "un_max_all": r["max"],
                 "binned_max": b["max"], "binned_xi": b["xi"], "binned_part": b["part"],
                 "offset_max": float(off.max()), "offset_mean": float(np.sum(off * P[:, 3]) / np.sum(P[:, 3])),
-                "contour_speed": tp._speed if tp.t > 0 else 0.0,
+                "contour_speed": speed,
                 "volume_defect": tp.volume() / tp.V_target - 1.0}, P
 
     n_steps = int(math.ceil(p.t_end / p.dt - 1e-9))
     k_every = max(1, int(round(every / p.dt)))
-    tp._speed = 0.0
+    speed = 0.0
     history = [measure()[0]]
     for n in range(1, n_steps + 1):
         dt = min(p.dt, p.t_end - tp.t)
         tp.interface_step(dt)
-        tp.accept(dt, n)
+        speed = tp.accept(dt, n)          # the contour's speed over the step, in c
         if n % k_every == 0 or n == n_steps:
             history.append(measure()[0])
             if log is not None:

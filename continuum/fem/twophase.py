@@ -996,6 +996,8 @@ class TwoPhaseFront:
         (2c), sharpened by (C), φ recomputed; the grains' boundary flux is kept for `accept`.
         A flow step calls it after Newton; with a prescribed flow (`set_flow`) it is the
         interface scheme alone (`continuum.fem.frozen_flow`)."""
+        if not self.conservative:
+            raise ParameterError("interface", self.s.interface, "conservative (interface_step)")
         self.phi_n.x.array[:] = self.phi.x.array
         self.advect(dt)
         self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
@@ -1101,8 +1103,9 @@ class TwoPhaseFront:
     def contour_normal_velocity(self, away: float = 0.5, profile: bool = False) -> dict:
         """The flow through the interface: u·n/c at the midpoints of the interface's contour
         segments (ψ = 1/2, or φ = 0 for the level set), u the advecting velocity of the last step,
-        n the segment's normal out of the grains (u·n > 0: grains leave; collective). At a steady state the interface is a streamline and
-        u·n = 0: the issue's kinematic criterion taken literally. The conservative interface's
+        n the segment's normal out of the grains (u·n > 0: grains leave; collective). At a steady
+        state the interface is a streamline and u·n = 0: the issue's kinematic criterion taken
+        literally. The conservative interface's
         own speed (`interface_speed`) can vanish while u·n does not, where the compression holds
         the contour against the flow. Returns the largest |u·n|/c and its point, and the largest
         farther than ``away`` (h∞) from every contact point (the surface without the contact
