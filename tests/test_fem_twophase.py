@@ -1076,6 +1076,10 @@ def test_end_state_label_names_the_failed_criteria():
     crit["normal_velocity"] = False
     assert state_suffix({"steady": False, "criteria": crit, "failure": None, "last": {"un_max": 0.1159}}) == \
         " (stationary, not steady: |u·n| = 0.12 c on the contour)"
+    crit["column_flux"] = False       # at rest, but the column flux not uniform: not stationary
+    assert state_suffix({"steady": False, "criteria": crit, "failure": None, "last": {"un_max": 0.1159}}) == \
+        " (at rest, not stationary: column flux)"
+    crit["column_flux"] = True
     crit["interface_speed"] = False
     assert state_suffix({"steady": False, "criteria": crit, "failure": None}) == " (transient, not a steady state)"
     crit["interface_speed"] = True

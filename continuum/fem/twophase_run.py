@@ -764,17 +764,19 @@ def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) ->
 
 def state_suffix(summary: dict) -> str:
     """What the figures' titles say about the end state: nothing if it is steady; "stationary"
-    with the criteria it fails if the interface has stopped (a diffuse contour can stand still
-    while the flow crosses it, held by the compression); else "transient"."""
+    if every criterion but the contour's crossing holds (`stationary` in summary.json: a diffuse
+    contour is crossed where the compression holds it, docs/front.md), with that crossing; "at
+    rest" with the criteria it fails if only the interface has stopped; else "transient"."""
     if summary.get("steady"):
         return ""
     crit = summary.get("criteria") or {}
-    fails = [k for k, ok in crit.items() if not ok]
-    if summary.get("failure") is None and crit.get("interface_speed") and fails:
-        un = (summary.get("last") or {}).get("un_max")
-        names = [f"|u·n| = {un:.2g} c on the contour" if k == "normal_velocity" and un is not None
-                 else k.replace("_", " ") for k in fails]
-        return " (stationary, not steady: " + ", ".join(names) + ")"
+    if summary.get("failure") is None and crit.get("interface_speed"):
+        if crit.get("column_flux") and crit.get("volume"):
+            un = (summary.get("last") or {}).get("un_max")
+            what = f"|u·n| = {un:.2g} c on the contour" if un is not None else "normal velocity"
+            return f" (stationary, not steady: {what})"
+        fails = [k.replace("_", " ") for k in ("column_flux", "volume") if not crit.get(k)]
+        return " (at rest, not stationary: " + ", ".join(fails) + ")"
     return " (transient, not a steady state)"
 
 
