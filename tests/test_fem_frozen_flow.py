@@ -70,7 +70,8 @@ def test_two_ranks_give_the_serial_contour(serial):
            "PYTHONPATH": os.pathsep.join([REPO, os.environ.get("PYTHONPATH", "")])}
     out = subprocess.run([MPIRUN, "-n", "2", sys.executable, "-c", SCRIPT.format(args=json.dumps(SHORT))],
                          env=env, capture_output=True, text=True, timeout=600, check=True)
-    r2 = json.loads(out.stdout.strip().splitlines()[-1])
+    # (PETSc on Debian 13 prints its unused-options warning at exit, after the result)
+    r2 = json.loads([ln for ln in out.stdout.splitlines() if ln.startswith("{")][-1])
     for k in ("un_max", "binned_max", "offset_mean"):
         assert r2[k] == pytest.approx(serial[k], rel=1e-8)
     assert abs(r2["volume_defect"]) < 1e-12
