@@ -19,6 +19,7 @@ solution: the floor of the fronts' column-flux criterion). Writes results/interf
 - summary.json: the rows, the observed orders between successive resolutions, the settings.
 
 Run:  python validation/interface_frozen_flow.py [--nz 10,20,40] [--t-end 40] [--dt 0.05]
+      [--cls-eps 0.5 | --cls-eps-abs EPS] [--short] [--no-wedge] [--wedge-t-end 10]
       [--out results/interface_frozen_flow]        (nz 40 takes ~9 min serial; mpirun works)
 """
 from __future__ import annotations
@@ -39,6 +40,12 @@ def parse(argv):
     ap.add_argument("--t-end", type=float, default=40.0)
     ap.add_argument("--dt", type=float, default=0.05)
     ap.add_argument("--wedge-t-end", type=float, default=10.0, help="the wedge's run (the contact point's speed)")
+    ap.add_argument("--cls-eps", type=float, default=0.5, help="epsilon of the compression in cells along n")
+    ap.add_argument("--cls-eps-abs", type=float, default=None,
+                    help="one epsilon in h_inf everywhere instead (the profile resolved better as the cells shrink)")
+    ap.add_argument("--short", action="store_true",
+                    help="a short domain (3 + 3 h_inf, the end at xi = 1): the same contour, sooner")
+    ap.add_argument("--no-wedge", action="store_true", help="the capsule only")
     ap.add_argument("--out", default="results/interface_frozen_flow")
     a = ap.parse_args(argv)
     try:
@@ -74,14 +81,17 @@ def figure(path, results, wedges, summary):
     bx.set_xticklabels([f"1/{r['nz']}" for r in results])
     bx.invert_xaxis()
     bx.legend(fontsize=7)
+    if not wedges:
+        cx.axis("off")
     for w in wedges:
         H = w["history"]
         cx.plot(H[:, 0], H[:, 1], label=f"nz {w['nz']}: {w['contact_speed']:.3f} c")
-    cx.axhline(wedges[0]["contact_start"] if wedges else 0.0, color="k", ls="--", lw=0.8, label="exact (at rest)")
-    cx.set_xlabel("t")
-    cx.set_ylabel("contact point ξ / h∞")
-    cx.set_title("wedge: the contact point a stagnation point")
-    cx.legend(fontsize=7)
+    if wedges:
+        cx.axhline(wedges[0]["contact_start"], color="k", ls="--", lw=0.8, label="exact (at rest)")
+        cx.set_xlabel("t")
+        cx.set_ylabel("contact point ξ / h∞")
+        cx.set_title("wedge: the contact point a stagnation point")
+        cx.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -97,8 +107,10 @@ def main(argv=None) -> int:
     from continuum.physics.twophase import capsule_distance
     comm = MPI.COMM_WORLD
     try:
-        params = [FrozenCapsule(nz=n, t_end=a.t_end, dt=a.dt) for n in a.nz_list]
-        wparams = [FrozenWedge(nz=n, t_end=a.wedge_t_end, dt=a.dt) for n in a.nz_list]
+        geo = dict(length_up=3.0, length_down=3.0, x2=1.0) if a.short else {}
+        params = [FrozenCapsule(nz=n, t_end=a.t_end, dt=a.dt, cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs, **geo)
+                  for n in a.nz_list]
+        wparams = [] if a.no_wedge else [FrozenWedge(nz=n, t_end=a.wedge_t_end, dt=a.dt) for n in a.nz_list]
     except ParameterError as e:
         ap.exit(2, f"interface_frozen_flow: error: {e}\n")
     out = prepare(a.out, comm)
@@ -121,7 +133,8 @@ def main(argv=None) -> int:
         w["wall_time_s"] = time.perf_counter() - t0
         wedges.append(w)
     wkeys = ("nz", "dx", "dz", "contact_speed", "contact_start", "contact_end", "volume_defect", "wall_time_s")
-    write_table(out / "wedge.csv", {k: [w[k] for w in wedges] for k in wkeys}, comm)
+    if wedges:
+        write_table(out / "wedge.csv", {k: [w[k] for w in wedges] for k in wkeys}, comm)
     keys = ("nz", "dx", "dz", "eps", "psi_dofs", "steps", "t", "un_max", "un_xi", "un_z", "un_max_all", "binned_max",
             "binned_xi", "binned_part", "offset_mean", "offset_max", "column_flux_max", "column_flux_xi",
             "column_budget_closure", "contour_speed", "volume_defect",
@@ -131,11 +144,11 @@ def main(argv=None) -> int:
     p0 = params[0]
     summary = {"case": "interface_frozen_flow", "rows": rows,
                "wedge": [{k: w[k] for k in wkeys} for w in wedges],
-               "wedge_settings": {"length": wparams[0].length, "xc": wparams[0].xc, "t_end": a.wedge_t_end}, "orders": rates(results) if len(results) > 1 else {},
+               "wedge_settings": {"length": FrozenWedge().length, "xc": FrozenWedge().xc, "t_end": a.wedge_t_end}, "orders": rates(results) if len(results) > 1 else {},
                "settings": {"x1": p0.geometry[0], "x2": p0.x2, "zc": p0.zc, "R": p0.R, "speed_over_c": 1.0,
                             "t_end": a.t_end, "dt": a.dt, "bin_width": p0.bin_width, "inflow_skip": p0.inflow_skip, "length_up": p0.length_up,
                             "length_down": p0.length_down, "cls_eps_cells": p0.cls_eps,
-                            "dx_cells": p0.dx_cells, "ranks": comm.size},
+                            "dx_cells": p0.dx_cells, "cls_eps_abs": p0.cls_eps_abs, "ranks": comm.size},
                "units": "lengths h_inf, velocities c (the Fr 0.5 case's), times h_inf/sqrt(g h_inf)"}
     write_summary(out / "summary.json", summary, comm)
     if comm.rank == 0:

@@ -81,6 +81,8 @@ class FrozenCapsule:
             raise ParameterError("x2", self.x2, f"[{lo:g}, {hi:g}] h_inf (the end 3 R clear of the outflow)")
         if not 0.0 < self.dt <= self.t_end:
             raise ParameterError("dt", self.dt, f"(0, t_end = {self.t_end:g}]")
+        if self.cls_eps_abs is not None:
+            require_positive("cls_eps_abs", self.cls_eps_abs)
 
     @property
     def dx(self) -> float:
