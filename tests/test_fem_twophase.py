@@ -1162,3 +1162,21 @@ def test_cell_divergence_measures_the_defect_from_the_air_escapes_intended_diver
     assert raw < -1e-3 * tp.c
     d = tp.cell_divergence()
     assert d["cut_max"] < 1e-10 and d["rest_max"] < 1e-10
+
+
+def test_budget_summary_leaves_the_contact_zone_out_of_its_away_flux():
+    # the diffuse contact point's own creep sets the contact columns' flux (docs/front.md): the
+    # diagnostic takes the wet columns farther than the radius from every contact point
+    from continuum.fem.twophase_run import budget_summary
+    xi = np.linspace(0.0, 6.0, 25)
+    h = np.where(xi < 5.1, 1.0 - xi / 6.0, 0.0)
+    flux = np.where(np.abs(xi - 5.0) < 0.3, 4.8e-4, 1e-5 * np.sin(xi))
+    flux[xi > 5.1] = 9.0          # dry columns never count
+    flux[np.argmin(np.abs(xi - 2.0))] = -2.6e-4
+    b = {k: np.zeros_like(xi) for k in ("closure", "compression", "supg", "storage")}
+    b.update(xi=xi, flux=flux)
+    out = budget_summary(b, {"h": h}, contact_points=[5.05], radius=0.5)
+    a = out["away_from_contact"]
+    assert a["flux_max_abs"] == pytest.approx(2.6e-4) and a["xi"] == pytest.approx(2.0) and a["radius"] == 0.5
+    assert "away_from_contact" in budget_summary(b, {"h": h})      # no contact point: every wet column
+    assert budget_summary(b, {"h": h})["away_from_contact"]["flux_max_abs"] == pytest.approx(4.8e-4)

@@ -430,7 +430,7 @@ def main(argv=None) -> int:
                                          "contact_radius": radius}
     budget = tp.column_budget() if tp.budget_ready else None
     if budget is not None:
-        summary["column_flux"]["budget"] = budget_summary(budget, col)
+        summary["column_flux"]["budget"] = budget_summary(budget, col, tp.contact_points(), radius)
     if rank0:
         with open(os.path.join(a.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=1, default=float)
@@ -521,9 +521,20 @@ def budget_row(b: dict, wet) -> dict:
             "budget_closure": float(np.abs(b["closure"]).max())}
 
 
-def budget_summary(b: dict, col: dict) -> dict:
-    """The column budget where H > 0.1 and in the nose (0.01 < H <= 0.1), for summary.json."""
+def budget_summary(b: dict, col: dict, contact_points=(), radius: float = 0.5) -> dict:
+    """The column budget where H > 0.1 and in the nose (0.01 < H <= 0.1), for summary.json; and
+    its largest grain flux over the wet columns (H > 0.01) farther than ``radius`` from every
+    contact point, where the diffuse contact point's own creep (0.14 c at nz 10 on a frozen
+    stagnation point, docs/front.md) is not what the flow carries (a diagnostic: the criterion
+    takes every wet column)."""
     out = {"closure": float(np.abs(b["closure"]).max())}
+    far = col["h"] > 0.01
+    for xc in contact_points:
+        far &= np.abs(b["xi"] - xc) > radius
+    if far.any():
+        k = int(np.argmax(np.abs(b["flux"][far])))
+        out["away_from_contact"] = {"flux_max_abs": float(abs(b["flux"][far][k])),
+                                    "xi": float(b["xi"][far][k]), "radius": radius}
     for name, sel in (("H_gt_0.1", col["h"] > 0.1), ("nose", (col["h"] > 0.01) & (col["h"] <= 0.1))):
         if not sel.any():
             continue
