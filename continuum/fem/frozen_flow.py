@@ -12,12 +12,19 @@ interface scheme's. This check takes the flow out. The velocity is prescribed,
 (`physics.twophase.capsule_flow`): divergence-free, with every level set of the distance to a
 capsule (the grains: a body with a flat top and bottom and a half-disc end of radius R, reaching
 upstream past the inflow) a streamline, the speed along the capsule's boundary U = c, the top
-moving towards +ξ and the bottom back, as a front's surface and bed flow do in its frame. The exact interface is the
-capsule's boundary and it is steady, so whatever the scheme's ψ = 1/2 contour does is the
-scheme's error: its crossing u·n/c (pointwise, and averaged over bins of ξ on the top and the
-bottom separately, as `windowed_normal_flux` does on a front), its offset |d| from the exact
-boundary, and its speed. Their convergence with the cells is the question the front's criterion
-needs answered: a scheme error falls with the cells, a real flow through the interface does not.
+moving towards +ξ and the bottom back, as a front's surface and bed flow do in its frame. The
+exact interface is the capsule's boundary and it is steady, so whatever the scheme's ψ = 1/2
+contour does is the scheme's error: its crossing u·n/c (pointwise, and averaged over bins of ξ on
+the top and the bottom separately, as `windowed_normal_flux` does on a front), its offset |d|
+from the exact boundary, its speed, and the column budget's grain flux. What it found
+(docs/front.md, "The contour's crossing on an exact streamline"): the position and the column
+flux converge at second order; the crossing does not (0.1 c pointwise, 1.5e-3 c per 1 h∞ bin at
+nz 20 and 40), because ε is a fixed number of cells; with one ε in h∞ it converges, at an O(ε)
+error in the position.
+
+The wedge (`FrozenWedge`, `physics.twophase.wedge_flow`): a front-like flow whose contact point
+is a stagnation point, so the exact contact point stands still; the diffuse one creeps ahead by
+itself (0.14 c at nz 10, first order).
 
 Lengths in h∞, times in h∞/sqrt(g h∞), velocities in sqrt(g h∞): the mesh is the front's
 (`TwoPhaseSettings`, uniform columns dx, rows 1/nz, no bed rows), its ε of (C) the front's
