@@ -18,7 +18,8 @@ the bed rows below 0.3 h∞ halved, the global volume correction on (docs/front.
 
 Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; writes snapshots
 (snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv),
-h(ξ) and α(ξ) (front_profile.csv), u·n/c along the interface's contour (contour_un.csv), the
+h(ξ) and α(ξ) (front_profile.csv), u·n/c along the interface's contour, n out of the grains
+(contour_un.csv), the
 flow's cell-mean divergence (summary.json's ``divergence``: `TwoPhaseFront.cell_divergence`)
 and summary.json with the steady-state criteria of the
 moving-layer issue: the interface's speed and the flow through it (max |u·n| on the contour)
