@@ -492,7 +492,7 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
     assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
     script = os.path.join(REPO, "validation", "front_twophase.py")
     common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
-              "--snap", "0.3,0.6", "--checkpoint-every", "0", "--interface", interface]
+              "--snap", "0.3,0.45,0.6", "--checkpoint-every", "0", "--interface", interface]
 
     def run(prefix, *extra, check=True):
         p = subprocess.run([*prefix, sys.executable, script, *common, *extra], env=ENV,
@@ -553,6 +553,10 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         assert np.allclose(ha[k], hb[k], rtol=tol, atol=atol, equal_nan=True), k
     sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
     assert sa["steps"] == sb["steps"] == 21 and sa["t"] == sb["t"]
+    # the snapshot between the resume point and the end is there (a resume without --snap once
+    # fell back to the default times and left it out)
+    tb = np.unique(np.genfromtxt(b / "transient_profiles.csv", delimiter=",", names=True)["t"])
+    assert np.allclose(tb, [0.3, 0.45, 0.6])
     # a different setting is refused in one line
     p = run([], "--t-end", "0.9", "--resume", str(b), "--nz", "10", check=False)
     lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]

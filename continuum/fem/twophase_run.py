@@ -306,7 +306,10 @@ def main(argv=None) -> int:
             np.savez(os.path.join(a.out, "snapshots.tmp.npz"), t=np.array([q[0] for q in snaps]),
                      u=np.array([q[1] for q in snaps]), phi=np.array([q[2] for q in snaps]))
             os.replace(os.path.join(a.out, "snapshots.tmp.npz"), os.path.join(a.out, "snapshots.npz"))
-        tp.save_checkpoint(a.out, {"settings": run_settings(a), "loop": loop})
+        # with the snapshot times, which a resume takes when --snap is not given (before, it fell
+        # back to the default times and left the continued run without snapshots: found on a
+        # resumed nz 20 run, fifteenth session); a --snap given on resume overrides them
+        tp.save_checkpoint(a.out, {"settings": {**run_settings(a), "snap": a.snap}, "loop": loop})
     # SIGTERM / SIGINT / SIGUSR1: finish the step, write everything, exit non-zero. Under
     # OpenMPI's mpirun, Ctrl-C (SIGINT to mpirun) reaches the ranks as SIGTERM followed by SIGKILL
     # after odls_base_sigkill_timeout (1 s), shorter than a step: SIGUSR1 to mpirun is forwarded
