@@ -114,24 +114,34 @@ def _binned_top_bottom(P: np.ndarray, zc: float, width: float, xi_min: float) ->
     return best
 
 
+def _frozen_front(p, dx: float, velocity, phi0, comm, **settings):
+    """The front's mesh (uniform columns dx, rows 1/p.nz, no bed rows) with the conservative
+    interface, the flow prescribed (``velocity``: (x, c) -> (u, w)) and ψ at the discrete equilibrium
+    of (C) around the zero contour of ``phi0`` (x -> φ, > 0 in the grains)."""
+    from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+    from continuum.front_case import FrontCase
+
+    s = TwoPhaseSettings(length_up=p.length_up, length_down=p.length_down, height=p.height,
+                         refine_up=p.length_up, dx_front=dx, dx_max=dx, nz=p.nz, bed_refine=1,
+                         interface="conservative", **settings)
+    # the Fr 0.5 case: only its speed c, the flow's scale
+    tp = TwoPhaseFront(FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3), s, comm)
+    tp.set_flow(lambda x: np.vstack(velocity(x, tp.c)))
+    tp.phi.interpolate(phi0)
+    tp.phi.x.array[:] = tp.signed_distance(tp.phi.x.array)
+    tp.phi.x.scatter_forward()
+    tp.start_interface()
+    return tp
+
+
 def run(p: FrozenCapsule, comm=MPI.COMM_WORLD, every: float = 1.0, log=None) -> dict:
     """March the conservative interface under (F) from the exact capsule to ``t_end`` and
     measure its contour against the exact one (collective; the same dict on every rank).
     ``every``: the history's interval (time units); ``log``: a callable for progress lines."""
-    from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
-    from continuum.front_case import FrontCase
-
-    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
-    s = TwoPhaseSettings(length_up=p.length_up, length_down=p.length_down, height=p.height,
-                         refine_up=p.length_up, dx_front=p.dx, dx_max=p.dx, nz=p.nz, bed_refine=1,
-                         interface="conservative", cls_eps=p.cls_eps, cls_eps_abs=p.cls_eps_abs)
-    tp = TwoPhaseFront(case, s, comm)
     geo = p.geometry
-    tp.set_flow(lambda x: np.vstack(capsule_flow(x[0], x[1], *geo, tp.c)))
-    tp.phi.interpolate(lambda x: capsule_distance(x[0], x[1], *geo))
-    tp.phi.x.array[:] = tp.signed_distance(tp.phi.x.array)
-    tp.phi.x.scatter_forward()
-    tp.start_interface()
+    tp = _frozen_front(p, p.dx, lambda x, c: capsule_flow(x[0], x[1], *geo, c),
+                       lambda x: capsule_distance(x[0], x[1], *geo), comm,
+                       cls_eps=p.cls_eps, cls_eps_abs=p.cls_eps_abs)
 
     def measure():
         r = tp.contour_normal_velocity(profile=True)
@@ -223,21 +233,10 @@ def run_wedge(p: FrozenWedge, comm=MPI.COMM_WORLD, every: float = 1.0, log=None)
     """March the conservative interface under the wedge flow from the exact front; returns the
     contact points' history (the largest is the front's; more are holes and sheets) and the
     leading one's mean speed over the second half of the run, in c (collective)."""
-    from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
-    from continuum.front_case import FrontCase
-
-    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
-    s = TwoPhaseSettings(length_up=p.length_up, length_down=p.length_down, height=p.height,
-                         refine_up=p.length_up, dx_front=p.dx_cells / p.nz, dx_max=p.dx_cells / p.nz,
-                         nz=p.nz, bed_refine=1, interface="conservative")
-    tp = TwoPhaseFront(case, s, comm)
     a = p.xc - p.length
-    tp.set_flow(lambda x: np.vstack(wedge_flow(x[0], x[1], a, p.xc, tp.c)))
-    tp.phi.interpolate(lambda x: np.where(x[0] < p.xc, wedge_height(x[0], a, p.xc) - x[1],
-                                          -np.hypot(x[0] - p.xc, x[1]) - 1e-3))
-    tp.phi.x.array[:] = tp.signed_distance(tp.phi.x.array)
-    tp.phi.x.scatter_forward()
-    tp.start_interface()
+    tp = _frozen_front(p, p.dx_cells / p.nz, lambda x, c: wedge_flow(x[0], x[1], a, p.xc, c),
+                       lambda x: np.where(x[0] < p.xc, wedge_height(x[0], a, p.xc) - x[1],
+                                          -np.hypot(x[0] - p.xc, x[1]) - 1e-3), comm)
     n_steps = int(math.ceil(p.t_end / p.dt - 1e-9))
     k_every = max(1, int(round(every / p.dt)))
     hist = [(0.0, float(tp.contact_points().max()), len(tp.contact_points()))]
