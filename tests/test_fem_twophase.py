@@ -443,6 +443,37 @@ def test_air_escape_marks_the_light_fluid_under_grains_and_removes_it_at_the_rat
     assert div == pytest.approx(-k * sink, rel=1e-8)
 
 
+def test_validation_settling_of_a_run(tmp_path):
+    # three snapshots of a tanh front (H = 1/2 at ξ = 0) whose head (ξ > -2) grows by 0.01 then
+    # 0.004, with the body still: --settling reports each pair's change, where, and the split
+    xi = np.arange(-20.0, 10.0, 0.25)
+    H = 0.5 * (1 - np.tanh(xi))
+    head = np.exp(-((xi - 1.0) ** 2))
+    with open(tmp_path / "transient_profiles.csv", "w") as f:
+        f.write("t,xi,h,alpha\n")
+        for t, a in ((100.0, 0.0), (110.0, 0.01), (130.0, 0.014)):
+            for x, h, b in zip(xi, H, head):
+                f.write(f"{t},{x},{h + a * b},1.25\n")
+    script = os.path.join(REPO, "validation", "front_twophase.py")
+    p = subprocess.run([sys.executable, script, "--settling", str(tmp_path)], env=ENV,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    r = json.loads((tmp_path / "settling.json").read_text())
+    # the head's bump raises H at ξ = 0 by 0.014/e: the crossing moves on by ~0.01
+    assert r["split"] == pytest.approx(r["xi_half"] - 2.0) and 0.0 < r["xi_half"] < 0.02
+    (p1, p2) = r["pairs"]
+    assert (p1["t_a"], p1["t_b"], p2["t_b"]) == (100.0, 110.0, 130.0)
+    assert p1["max_dH"] == pytest.approx(0.01, rel=1e-9) and p1["xi"] == 1.0
+    assert p2["max_dH"] == pytest.approx(0.004, rel=1e-9) and p2["rate"] == pytest.approx(2e-4, rel=1e-9)
+    assert p1["head"] == pytest.approx(0.01, rel=1e-9)
+    # the body's last column is ξ = -2 (the split is -1.99): there the bump is e^{-9}
+    assert p1["body"] == pytest.approx(0.01 * np.exp(-9.0), rel=1e-9)
+    missing = subprocess.run([sys.executable, script, "--settling", str(tmp_path / "none")], env=ENV,
+                             capture_output=True, text=True, timeout=300)
+    assert missing.returncode != 0 and "no transient_profiles.csv" in missing.stderr
+    assert "Traceback" not in missing.stderr
+
+
 def test_validation_average_of_a_run(tmp_path):
     # the seed's alpha = 5/4 front at Fr = 2 written as two snapshots with opposite waves: the
     # average is the front itself (RMS ~ 0 against alpha = 5/4, its length), the std the wave's

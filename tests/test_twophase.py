@@ -178,6 +178,33 @@ def test_time_average_of_snapshots():
         time_average(t, xi, h, al, t_min=50.0)
 
 
+def test_settling_of_a_front_relaxing_exponentially():
+    # H = tanh front whose head moves towards its end state as e^{-t/τ} over ξ > 0 only: the
+    # pairs' max |ΔH| is the exact amplitude change, at the head, and the body (ξ < 0) is still
+    from continuum.physics.twophase import settling
+    x = np.linspace(-10.0, 10.0, 401)
+    ts = np.array([0.0, 10.0, 20.0, 40.0])
+    tau, a = 10.0, 0.2
+    bump = np.where(x > 0, np.exp(-((x - 3.0) ** 2)), 0.0)    # peak 1 at ξ = 3, a grid node
+
+    def H(t):
+        return 0.5 * (1 - np.tanh(x - 5.0)) + a * np.exp(-t / tau) * bump
+    t, xi, h = (np.concatenate(v) for v in zip(*[(np.full(x.size, tt), x, H(tt)) for tt in ts]))
+    r = settling(t, xi, h, regions=[("body", -10.0, 0.0), ("head", 0.0, 10.0)])
+    assert [(p["t_a"], p["t_b"]) for p in r] == [(0, 10), (10, 20), (20, 40)]
+    for p in r:
+        exact = a * (np.exp(-p["t_a"] / tau) - np.exp(-p["t_b"] / tau))
+        assert p["max_dH"] == pytest.approx(exact, rel=1e-12)
+        assert p["xi"] == pytest.approx(3.0, abs=1e-12)
+        assert p["rate"] == pytest.approx(exact / (p["t_b"] - p["t_a"]), rel=1e-12)
+        assert p["body"] == 0.0 and p["head"] == pytest.approx(exact, rel=1e-12)
+    assert r[0]["rate"] > r[1]["rate"] > r[2]["rate"]
+    with pytest.raises(ValueError, match="at least 2"):
+        settling(t[:x.size], xi[:x.size], h[:x.size])
+    with pytest.raises(ValueError, match="other columns"):
+        settling(t, np.where(t == 20.0, xi + 0.01, xi), h)
+
+
 def test_time_average_aligned_at_half_removes_a_drift():
     # a front H = (1 - tanh(ξ - x0 - v t))/2 drifting at v = 0.1 through the frame, sampled on
     # fixed columns: the fixed-ξ mean smears it, the aligned mean is the shape itself (to the

@@ -7,6 +7,7 @@ case file with a [twophase] table runs the same through `continuum simulate`.
     python validation/front_twophase.py --resume DIR [--t-end T]
     python validation/front_twophase.py --compare DIR_A DIR_B
     python validation/front_twophase.py --average DIR T_MIN
+    python validation/front_twophase.py --settling DIR   (snapshot-to-snapshot max |ΔH|, body and head)
 """
 import os
 import sys

@@ -11,6 +11,7 @@ table).
         and on SIGTERM/SIGINT, to the same result as an uninterrupted run)
     python validation/front_twophase.py --compare DIR_A DIR_B
     python validation/front_twophase.py --average DIR T_MIN
+    python validation/front_twophase.py --settling DIR   (snapshot-to-snapshot max |ΔH|, body and head)
 
 Defaults: the slip zone at the contact line (the bed is free-slip within 0.125 h∞ = 5 d of the
 interface; `--slip-friction MU_B` makes the grains there slide with Coulomb friction),
@@ -156,6 +157,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
                          "(a statistically steady front); writes DIR/average.json and "
                          "DIR/average_comparison.png")
+    ap.add_argument("--settling", metavar="DIR",
+                    help="how fast DIR's front still changes: max |ΔH| (where H > 0.1), its ξ and "
+                         "|ΔH|/Δt between consecutive snapshots, in the body (ξ more than 2 h_inf "
+                         "behind the last snapshot's H = 1/2 point) and the head; writes "
+                         "DIR/settling.json")
     ap.add_argument("--crossing", metavar="DIR",
                     help="the flow through the contour of DIR's checkpoint, measured again (the "
                          "pointwise max |u·n|/c and its means over bins of 0.5, 1 and 2 h_inf away "
@@ -191,6 +197,14 @@ def main(argv=None) -> int:
             with open(os.path.join(a.crossing, "crossing.json"), "w") as f:
                 json.dump(res, f, indent=1)
             print(json.dumps(res, indent=1))
+        return 0
+    if a.settling:
+        res = settling_of_run(a.settling)
+        with open(os.path.join(a.settling, "settling.json"), "w") as f:
+            json.dump(res, f, indent=1)
+        for r in res["pairs"]:
+            print(f"t {r['t_a']:g} -> {r['t_b']:g}: max |dH| {r['max_dH']:.3g} at xi {r['xi']:.3g} "
+                  f"({r['rate']:.3g} per unit time); body {r['body']:.3g}, head {r['head']:.3g}")
         return 0
     if a.average:
         res = average_front(a.average[0], float(a.average[1]))
@@ -705,6 +719,25 @@ def average_front(out, t_min: float) -> dict:
     res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
                                  al, case, label, r["h_std"]))
     return res
+
+
+def settling_of_run(out, behind: float = 2.0) -> dict:
+    """`physics.twophase.settling` of out/transient_profiles.csv, split into the body (columns
+    more than ``behind`` h∞ behind the last snapshot's H = 1/2 point) and the head (the rest)."""
+    from continuum.physics.travelling import _crossing
+    from continuum.physics.twophase import settling
+    path = os.path.join(out, "transient_profiles.csv")
+    if not os.path.isfile(path):
+        raise SystemExit(f"error: --settling: no transient_profiles.csv in {out}")
+    d = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+    last = np.isclose(d["t"], d["t"].max())
+    x_half = float(_crossing(d["xi"][last], d["h"][last], 0.5))
+    split = x_half - behind
+    try:
+        pairs = settling(d["t"], d["xi"], d["h"], regions=[("body", -np.inf, split), ("head", split, np.inf)])
+    except ValueError as e:
+        raise SystemExit(f"error: --settling: {e}")
+    return {"xi_half": x_half, "split": split, "pairs": pairs}
 
 
 GRID_MODE_TOL = 0.01

@@ -310,6 +310,38 @@ def time_average(t, xi, h, alpha, t_min: float, align: bool = False) -> dict:
             "alpha_mean": a_mean, **out}
 
 
+def settling(t, xi, h, h_min: float = 0.1, regions=()) -> list:
+    """How fast a run's front still changes, snapshot to snapshot: for each consecutive pair of
+    the snapshots (rows t, ξ, h of transient_profiles.csv, every snapshot on the same columns),
+    the largest |ΔH| where either depth exceeds ``h_min``, its ξ, and |ΔH|/Δt. A front settling
+    exponentially shows a falling rate; a drift a constant one. ``regions``: (name, ξ_a, ξ_b)
+    triples whose own max |ΔH| is reported too (the body, the toe's step: they settle at very
+    different rates, docs/front.md)."""
+    t, xi, h = (np.asarray(a, dtype=float) for a in (t, xi, h))
+    times = np.unique(t)
+    if times.size < 2:
+        raise ValueError(f"settling: {times.size} snapshot(s); valid range is at least 2")
+    x0 = xi[t == times[0]]
+    out = []
+    for ta, tb in zip(times[:-1], times[1:]):
+        xa, xb = xi[t == ta], xi[t == tb]
+        if xa.shape != x0.shape or xb.shape != x0.shape or np.max(np.abs(xb - x0)) > 1e-9:
+            raise ValueError(f"settling: the snapshot at t = {tb:g} is on other columns; valid "
+                             "input is every snapshot on the first one's columns")
+        ha, hb = h[t == ta], h[t == tb]
+        dh = np.abs(hb - ha)
+        m = np.maximum(ha, hb) > h_min
+        k = int(np.argmax(np.where(m, dh, -1.0)))
+        r = {"t_a": float(ta), "t_b": float(tb), "max_dH": float(dh[k]) if m.any() else float("nan"),
+             "xi": float(x0[k]) if m.any() else float("nan")}
+        r["rate"] = r["max_dH"] / (tb - ta)
+        for name, a, b in regions:
+            mr = m & (x0 >= a) & (x0 <= b)
+            r[name] = float(dh[mr].max()) if mr.any() else float("nan")
+        out.append(r)
+    return out
+
+
 def grid_mode_amplitude(x, h, x_max: float) -> float:
     """Amplitude of the odd-even (grid-scale) mode of column depths h at columns x < x_max:
     a quarter of the largest |second difference| over consecutive columns. A smooth profile
