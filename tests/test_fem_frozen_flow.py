@@ -93,6 +93,12 @@ def test_the_diffuse_contact_point_creeps_ahead_of_the_flows_stagnation_point_at
     assert 0.1 < v[0]["contact_speed"] < 0.2 and 0.04 < v[1]["contact_speed"] < 0.1
     assert 1.5 < v[0]["contact_speed"] / v[1]["contact_speed"] < 2.6
     assert all(abs(r["volume_defect"]) < 1e-12 for r in v)
+    # the speed is set by ε in h∞, not by the cells: nz 10 with ε a quarter cell (the ε of nz 20's
+    # half cell) creeps as nz 20 does (0.072 against 0.073 c, sixteenth session)
+    half = run_wedge(FrozenWedge(nz=10, t_end=8.0, cls_eps=0.25))
+    assert half["contact_speed"] == pytest.approx(v[1]["contact_speed"], rel=0.15)
+    with pytest.raises(ParameterError, match="cls_eps_abs"):
+        FrozenWedge(cls_eps_abs=0.0)
 
 
 def test_interface_step_is_the_conservative_interfaces_only():

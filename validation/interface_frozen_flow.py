@@ -110,7 +110,8 @@ def main(argv=None) -> int:
         geo = dict(length_up=3.0, length_down=3.0, x2=1.0) if a.short else {}
         params = [FrozenCapsule(nz=n, t_end=a.t_end, dt=a.dt, cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs, **geo)
                   for n in a.nz_list]
-        wparams = [] if a.no_wedge else [FrozenWedge(nz=n, t_end=a.wedge_t_end, dt=a.dt) for n in a.nz_list]
+        wparams = [] if a.no_wedge else [FrozenWedge(nz=n, t_end=a.wedge_t_end, dt=a.dt, cls_eps=a.cls_eps,
+                                                     cls_eps_abs=a.cls_eps_abs) for n in a.nz_list]
     except ParameterError as e:
         ap.exit(2, f"interface_frozen_flow: error: {e}\n")
     out = prepare(a.out, comm)

@@ -213,12 +213,16 @@ class FrozenWedge:
     dt: float = 0.05
     length_down: float = 3.0
     height: float = 1.5
+    cls_eps: float = 0.5        # ε of (C) in cells along n (the fronts' value),
+    cls_eps_abs: float | None = None   # or one ε in h∞ everywhere
 
     def __post_init__(self):
         if not isinstance(self.nz, int) or self.nz < 4:
             raise ParameterError("nz", self.nz, "integers >= 4")
-        for name in ("dx_cells", "length", "t_end", "dt", "length_down"):
+        for name in ("dx_cells", "length", "t_end", "dt", "length_down", "cls_eps"):
             require_positive(name, getattr(self, name))
+        if self.cls_eps_abs is not None:
+            require_positive("cls_eps_abs", self.cls_eps_abs)
         if not 0.0 < self.xc < self.length_down - 1.0:
             raise ParameterError("xc", self.xc, f"(0, length_down - 1 = {self.length_down - 1.0:g}) h_inf")
         if not 0.0 < self.dt <= self.t_end:
@@ -236,7 +240,8 @@ def run_wedge(p: FrozenWedge, comm=MPI.COMM_WORLD, every: float = 1.0, log=None)
     a = p.xc - p.length
     tp = _frozen_front(p, p.dx_cells / p.nz, lambda x, c: wedge_flow(x[0], x[1], a, p.xc, c),
                        lambda x: np.where(x[0] < p.xc, wedge_height(x[0], a, p.xc) - x[1],
-                                          -np.hypot(x[0] - p.xc, x[1]) - 1e-3), comm)
+                                          -np.hypot(x[0] - p.xc, x[1]) - 1e-3), comm,
+                       cls_eps=p.cls_eps, cls_eps_abs=p.cls_eps_abs)
     n_steps = int(math.ceil(p.t_end / p.dt - 1e-9))
     k_every = max(1, int(round(every / p.dt)))
     hist = [(0.0, float(tp.contact_points().max()), len(tp.contact_points()))]
