@@ -1165,7 +1165,10 @@ def test_remap_onto_a_discontinuous_pressure_interpolates_it_and_a_resume_keeps_
     ua, ub = (np.asarray(Probe(t.msh, pts)(t.U_n.sub(0).collapse())) for t in (a, b))
     assert np.abs(ua - ub).max() < 1e-12
     assert np.array_equal(a.psi.x.array, b.psi.x.array) or np.abs(a.psi.x.array - b.psi.x.array).max() < 1e-12
+    # a part left by an earlier checkpoint on more ranks goes (a resume on fewer ranks)
+    np.savez(tmp_path / "b" / "checkpoint.3.npz", stale=np.zeros(1))
     b.save_checkpoint(tmp_path / "b", {"loop": {}})
+    assert sorted(f.name for f in (tmp_path / "b").glob("*.npz")) == ["checkpoint.0.npz"]
     c = TwoPhaseFront(case, TwoPhaseSettings(pressure="discontinuous", **kw))
     c.load_checkpoint(tmp_path / "b")
     assert np.array_equal(c.U_n.x.array, b.U_n.x.array) and np.array_equal(c.U_nm1.x.array, b.U_nm1.x.array)

@@ -1197,6 +1197,13 @@ class TwoPhaseFront:
             with open(d / "checkpoint.tmp.json", "w") as fh:
                 json.dump(full, fh, default=float)
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
+            # the parts of a checkpoint written on more ranks before (a run resumed on fewer):
+            # never read (checkpoint.json says how many), but a copy of the directory should
+            # not carry a stale state
+            for f in d.glob("checkpoint.*.npz"):
+                k = f.name.split(".")[1]
+                if k.isdigit() and int(k) >= self.comm.size:
+                    f.unlink()
         self.comm.Barrier()
 
     def load_checkpoint(self, directory, remap: bool = False, extend_upstream: bool = False) -> dict:
