@@ -136,3 +136,41 @@ def test_simulate_case_file_errors(tmp_path):
     case.write_text("[front\n")
     r = cli("simulate", str(case), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "not valid TOML" in r.stderr
+
+
+def test_every_twophase_case_file_is_a_valid_run():
+    # each case file with a [twophase] table becomes the driver's command line, which parses
+    # and gives valid settings and physics (no compilation): a case file that names an option
+    # the driver no longer has, or a bad value, fails here and not after a long set-up
+    import argparse
+    import glob
+    import os
+    from continuum.commands.simulate import twophase_argv
+    from continuum.fem.twophase_run import build_parser, make_case, settings_from_args
+    from continuum.front_case import PHYSICS_FLAGS, read_case_file
+    args = argparse.Namespace(resume=None, out="o", **{f: None for f in PHYSICS_FLAGS})
+    seen = {}
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    for path in sorted(glob.glob(os.path.join(repo, "validation", "cases", "*.toml"))):
+        table = read_case_file(path)
+        if "twophase" not in table:
+            continue
+        a = build_parser().parse_args(twophase_argv(args, table))
+        settings_from_args(a)
+        make_case(a)
+        seen[os.path.basename(path)] = a
+    assert "front_fr05_refined.toml" in seen and "front_fr05_stationary.toml" in seen
+    st, ref = seen["front_fr05_stationary.toml"], seen["front_fr05_refined.toml"]
+    # the stationary front is the refined one with the interface's width at 0.4 cell
+    diff = {k for k in vars(st) if getattr(st, k) != getattr(ref, k)}
+    assert diff == {"cls_eps", "t_end", "snap"} and st.cls_eps == 0.4 and st.t_end == 300.0
+
+
+def test_a_case_file_cannot_name_another_mode_of_the_driver():
+    from continuum.commands.simulate import twophase_argv
+    from continuum.errors import ParameterError
+    import argparse
+    args = argparse.Namespace(resume=None, out="o")
+    for k in ("settling", "crossing", "average"):
+        with pytest.raises(ParameterError, match=rf"\[twophase\] {k}"):
+            twophase_argv(args, {"twophase": {k: "x"}})

@@ -57,12 +57,21 @@ _TWOPHASE_PHYSICS = {"theta_deg": "theta", "mu0": "mu0", "delta_mu": "dmu", "I0"
                      "d": "d", "h_inf": "h_inf", "froude": "froude"}
 
 
+# the driver's flags that are not a run's options (another mode, or the command's own)
+_NOT_OPTIONS = ("out", "resume", "reuse", "compare", "average", "settling", "crossing")
+
+
 def _run_twophase(args, table: dict) -> int:
+    from continuum.fem.twophase_run import cli
+    return cli(twophase_argv(args, table))
+
+
+def twophase_argv(args, table: dict) -> list:
     """The case file's [front] physics and [twophase] options as the driver's command line; the
     flags given here override the file. Unknown keys are refused in one line before any
     compilation (the driver's own checks then apply, e.g. FrontCase's ranges)."""
     from continuum.errors import ParameterError
-    from continuum.fem.twophase_run import build_parser, cli
+    from continuum.fem.twophase_run import build_parser
     from continuum.front_case import PHYSICS_FLAGS
 
     front, opts = table.get("front", {}), table["twophase"]
@@ -74,10 +83,8 @@ def _run_twophase(args, table: dict) -> int:
                                  "a two-phase case takes the physics only")
         argv += [f"--{_TWOPHASE_PHYSICS[k].replace('_', '-')}", str(v)]
     for k, v in opts.items():
-        if k in ("out", "resume", "reuse", "compare", "average") or k not in known or \
-                k in _TWOPHASE_PHYSICS.values():
-            valid = sorted(d for d in known if d not in ("help", "out", "resume", "reuse", "compare",
-                                                          "average", *_TWOPHASE_PHYSICS.values()))
+        if k in _NOT_OPTIONS or k not in known or k in _TWOPHASE_PHYSICS.values():
+            valid = sorted(d for d in known if d not in ("help", *_NOT_OPTIONS, *_TWOPHASE_PHYSICS.values()))
             raise ParameterError(f"[twophase] {k}", v, ", ".join(valid))
         act = known[k]
         if (act.nargs == 0) != isinstance(v, bool):    # a flag takes true/false, a value not
@@ -99,4 +106,4 @@ def _run_twophase(args, table: dict) -> int:
         if val is not None:
             argv += [f"--{flag.replace('_', '-')}", str(val)]
     argv += ["--resume", args.resume] if args.resume else ["--out", args.out]
-    return cli(argv)
+    return argv
