@@ -163,7 +163,7 @@ def test_every_twophase_case_file_is_a_valid_run():
     st, ref = seen["front_fr05_stationary.toml"], seen["front_fr05_refined.toml"]
     # the stationary front is the refined one with the interface's width at 0.4 cell
     diff = {k for k in vars(st) if getattr(st, k) != getattr(ref, k)}
-    assert diff == {"cls_eps", "t_end", "snap"} and st.cls_eps == 0.4 and st.t_end == 300.0
+    assert diff == {"cls_eps"} and st.cls_eps == 0.4 and ref.cls_eps == 0.5
 
 
 def test_a_case_file_cannot_name_another_mode_of_the_driver():
