@@ -1225,3 +1225,25 @@ def test_budget_summary_leaves_the_contact_zone_out_of_its_away_flux():
     assert a["flux_max_abs"] == pytest.approx(2.6e-4) and a["xi"] == pytest.approx(2.0) and a["radius"] == 0.5
     assert "away_from_contact" in budget_summary(b, {"h": h})      # no contact point: every wet column
     assert budget_summary(b, {"h": h})["away_from_contact"]["flux_max_abs"] == pytest.approx(4.8e-4)
+
+
+@pytest.mark.parametrize("fr", [0.5, 2.0])
+def test_front_rheometry_of_a_dry_bed_front_recovers_the_imposed_law(fr, tmp_path):
+    """Case 3 on the dry-bed fronts: the seed's depth-averaged front with α = 1 (5/4), read
+    with α = 1 (5/4) or with its own α(ξ), gives back μ(I) to the ODE's accuracy (measured:
+    9e-8 and 2.4e-7 RMS at Fr 0.5); read with the other α it is off by the (α − 1) Fr² term
+    (0.035-0.039 RMS at Fr 0.5)."""
+    from continuum.fem.twophase_run import front_rheometry_of, rheometry_figure
+    case = FrontCase(froude=fr, eps_gamma=1e-3, delta_p=1e-3)
+    for alpha, other in ((1.0, "alpha_1.25"), (1.25, "alpha_1")):
+        th = case.theory(alpha)
+        X, H = th.profile(0.01 if th.has_tail else 0.0, 0.99, 2000)
+        x = X / th.slope_excess
+        r = front_rheometry_of(x, H, np.full_like(x, alpha), case)
+        own = "alpha_1" if alpha == 1.0 else "alpha_1.25"
+        assert r[own]["rms_mu_error"] < 1e-5 and r["alpha_local"]["rms_mu_error"] < 1e-5
+        assert r[own]["n"] > 100 and r[own]["I_range"][0] < r[own]["I_range"][1]
+        # the wrong α: the (α − 1) Fr² h∞/h h' term, larger at the larger Fr
+        assert r[other]["rms_mu_error"] > (0.02 if fr == 0.5 else 0.1)
+    rheometry_figure(tmp_path / "r.png", r, case, "test")
+    assert (tmp_path / "r.png").stat().st_size > 1000

@@ -702,6 +702,64 @@ def seed_comparisons(x, H, al, case: FrontCase) -> dict:
     return res
 
 
+def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95)) -> dict:
+    """Case 3 on a dry-bed front: the friction read off the front's shape H(ξ/h∞) with α = 1,
+    5/4 and the front's own α(ξ) (`travelling.front_rheometry` with q = 0, the dry bed's
+    front-frame flux, and c = ū of the uniform flow), against the law the simulation imposed,
+    μ(Ī), over band[0] < H < band[1]. Returns, for each α, the RMS and largest |μ_read − μ(Ī)|,
+    the mean signed error, the range of Ī, and the points (I, μ_read) for the figure."""
+    from continuum.physics.bagnold import mean_velocity
+    from continuum.physics.travelling import front_rheometry
+    x, H, al = (np.asarray(v, dtype=float) for v in (x, H, al))
+    o = np.argsort(x)
+    x, H, al = x[o], H[o], al[o]
+    keep = np.isfinite(H) & (H > 0.0)
+    x, H, al = x[keep], H[keep], al[keep]
+    c = mean_velocity(1.0, case.theta, case.d / case.h, case.rheo, case.phi, g=1.0)
+    inner = (H[1:-1] > band[0]) & (H[1:-1] < band[1])
+    res = {"band": list(band), "c_nondim": float(c)}
+    for name, a in (("alpha_1", 1.0), ("alpha_1.25", 1.25), ("alpha_local", al)):
+        I, mu = front_rheometry(x, H, a, 0.0, c, case.theta, case.d / case.h, case.phi)
+        b = inner & np.isfinite(mu)
+        if not b.any():
+            res[name] = {"error": f"no columns with {band[0]} < H < {band[1]}"}
+            continue
+        err = mu[b] - case.rheo.mu(I[b])
+        res[name] = {"rms_mu_error": float(np.sqrt(np.mean(err ** 2))),
+                     "max_mu_error": float(np.max(np.abs(err))), "mean_mu_error": float(np.mean(err)),
+                     "I_range": [float(I[b].min()), float(I[b].max())], "n": int(b.sum()),
+                     "I": I[b].tolist(), "mu": mu[b].tolist()}
+    return res
+
+
+def rheometry_figure(path, rheo: dict, case: FrontCase, label: str) -> None:
+    """μ read off the front against Ī, for α = 1, 5/4 and the local α, with the imposed μ(I)
+    (the seed's Fig. rheology_front, on a simulated front)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    Is = [v for k in ("alpha_1", "alpha_1.25", "alpha_local") for v in rheo.get(k, {}).get("I", [])]
+    if Is:
+        Ig = np.geomspace(min(Is) / 1.2, max(Is) * 1.2, 200)
+        ax.plot(Ig, case.rheo.mu(Ig), "k-", lw=2, label="imposed μ(I)")
+    for k, st, lab in (("alpha_1", "bo", "α = 1"), ("alpha_1.25", "r^", "α = 5/4"),
+                       ("alpha_local", "gs", "local α(ξ)")):
+        r = rheo.get(k, {})
+        if "I" in r:
+            ax.plot(r["I"], r["mu"], st, ms=3, alpha=0.7,
+                    label=f"{lab}: RMS {r['rms_mu_error']:.3g}")
+    ax.set_xscale("log")
+    ax.set_xlabel("Ī (Bagnold mean of the column)")
+    ax.set_ylabel("μ read off the front")
+    ax.set_title(f"front rheometry, Fr = {case.froude_number:.2f}, {rheo['band'][0]:g} < H < "
+                 f"{rheo['band'][1]:g}\n{label}", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def average_front(out, t_min: float) -> dict:
     """`physics.twophase.time_average` of out/transient_profiles.csv from t_min, compared with
     the seed's fronts at the run's Fr (`travelling.compare_with_theory`, RMS over 0.1 < H <
@@ -722,8 +780,9 @@ def average_front(out, t_min: float) -> dict:
            "alpha_mean_at": {f"{hq:g}": float(r["alpha_mean"][np.argmin(np.abs(H - hq))])
                              for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)}}
     times = r["times"]
+    state = "steady run" if summ.get("steady") else "not a steady state"
     label = (f"two-phase μ(I), mean of {times.size} snapshots aligned at H = 1/2, "
-             f"t = {times[0]:g}-{times[-1]:g} (not a steady state)")
+             f"t = {times[0]:g}-{times[-1]:g} ({state})")
     x, al = r["xi"], r["alpha_mean"]      # transient_profiles.csv is in units of h_inf
     res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
                                  al, case, label, r["h_std"]))
@@ -868,6 +927,13 @@ def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None) -
         ax1.plot(X / th.slope_excess - float(th.X(0.5)) / th.slope_excess, Ht, style,
                  label=f"depth-averaged, α = {alpha:g}")
     res["tabulated"] = seed_comparisons(x, H, al, case)
+    # case 3: the friction read off this front with each α (a figure beside this one)
+    rheo = front_rheometry_of(x, H, al, case)
+    # front_comparison.png -> front_rheometry.png, average_comparison.png -> average_rheometry.png
+    rpath = os.path.join(os.path.dirname(path), os.path.basename(path).replace("comparison", "rheometry"))
+    rheometry_figure(rpath if rpath != path else path + ".rheometry.png", rheo, case, label)
+    res["rheometry"] = {k: ({kk: vv for kk, vv in v.items() if kk not in ("I", "mu")}
+                            if isinstance(v, dict) else v) for k, v in rheo.items()}
     ax1.set_xlim(-40, 25)
     ax1.set_ylabel("H = h / h∞")
     ax1.legend(fontsize=8, loc="lower left")
