@@ -16,7 +16,8 @@ what can be compared). Writes results/front_data_rescaled/:
   in the inflection-tangent convention, the 0.2-0.8 lengths).
 
 Run:  python validation/front_data_rescaled.py RUN_DIR:T_MIN [RUN_DIR:T_MIN ...] [--out DIR]
-      (the runs and their commands: README, "The front at several Froude numbers")
+      (the runs and their commands: docs/front.md, "The fronts by Froude number" and
+      "Fig. data_rescaled with Q2–P1disc at every Fr")
 """
 from __future__ import annotations
 
