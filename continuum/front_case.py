@@ -129,6 +129,19 @@ class FrontCase(SlopeAndLaw):
         if self.dx_front > L / 4:
             raise ParameterError("dx_front", self.dx_front, f"(0, {L / 4:.3g}] h_inf",
                                  f"at least 4 cells over the front length {L:.3g} h_inf")
+        # over a subcritical film the toe, where the front joins the film, must be resolved:
+        # at least 2 cells from 10% to 1% of the step above the film (measured at Fr 0.3, film
+        # 2 d, nz 4: with 1.9 cells there H is off by 0.018 next to the film against dx/4,
+        # with 3.8 cells by 0.006-0.010; docs/front.md, "The film's toe and dx")
+        if film is not None:
+            hf = self.h_film / self.h
+            o = np.argsort(Hh)
+            toe = float(np.interp(hf + 0.01 * (1.0 - hf), Hh[o], X[o])
+                        - np.interp(hf + 0.1 * (1.0 - hf), Hh[o], X[o]))
+            if self.dx_front > toe / 2:
+                raise ParameterError("dx_front", self.dx_front, f"(0, {toe / 2:.3g}] h_inf",
+                                     f"at least 2 cells over the film's toe ({toe:.3g} h_inf from "
+                                     f"10% to 1% of the step above the film)")
         # the upstream domain must hold the relaxation to within 1% of h_inf
         relax = travelling.relaxation_length(self.theory(), 1e-2)
         if self.length_up < relax:

@@ -25,6 +25,8 @@ def test_derived_numbers():
     (dict(h_film_over_d=30.0), "h_film_over_d"),          # film thicker than half the flow
     (dict(length_up=10.0), "length_up"),                   # shorter than the relaxation length
     (dict(dx_front=20.0, dx_max=20.0), "dx_front"),        # front not resolved
+    # the film's toe (1.91 h_inf from 10% to 1% above a 2 d film at Fr 0.3) on fewer than 2 cells
+    (dict(froude=0.3, dx_front=1.0, dx_max=4.0), "dx_front"),
     (dict(froude=-1.0), "froude"),
     (dict(d=0.0), "d"),
     (dict(nz=1), "nz"),
@@ -34,6 +36,16 @@ def test_bad_cases_rejected_before_compilation(kw, name):
     with pytest.raises(ParameterError) as e:
         FrontCase(**kw)
     assert e.value.name == name and "valid range" in str(e.value)
+
+
+def test_the_films_toe_is_resolved_by_two_cells_or_more():
+    # Fr 0.3 over a 2 d film: the toe spans 1.91 h_inf, so dx 0.95 is valid and 1.0 is not
+    c = FrontCase(froude=0.3, dx_front=0.95, dx_max=4.0)
+    assert c.film_theory() is not None
+    with pytest.raises(ParameterError, match=r"dx_front = 1.*\(0, 0.95[0-9]*\] h_inf.*film's toe"):
+        FrontCase(froude=0.3, dx_front=1.0, dx_max=4.0)
+    # over a supercritical film (Fr 2) there is no film wave and no toe to resolve
+    assert FrontCase(froude=2.0, dx_front=1.0, dx_max=4.0).film_theory() is None
 
 
 def test_case_file_unknown_key(tmp_path):
