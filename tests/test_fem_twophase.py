@@ -523,7 +523,7 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
     assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
     script = os.path.join(REPO, "validation", "front_twophase.py")
     common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
-              "--snap", "0.3,0.45,0.6", "--checkpoint-every", "0", "--interface", interface]
+              "--snap", "0.3,0.45,0.6", "--checkpoint-every", "0", "--interface", interface, "--no-pictures"]
 
     def run(prefix, *extra, check=True):
         p = subprocess.run([*prefix, sys.executable, script, *common, *extra], env=ENV,
@@ -562,7 +562,7 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         assert len(lines) == 1 and "error: nz = 10: valid range is 8" in lines[0]
     if ranks == 1 and interface == "levelset":
         # the flags not given are the run's own: --resume DIR --t-end T alone continues it
-        p = subprocess.run([sys.executable, script, "--t-end", "0.6", "--resume", str(b)], env=ENV,
+        p = subprocess.run([sys.executable, script, "--t-end", "0.6", "--resume", str(b), "--no-pictures"], env=ENV,
                            capture_output=True, text=True, timeout=600)
         assert p.returncode == 0, p.stderr[-3000:]
     else:
@@ -730,18 +730,29 @@ def test_data_rescaled_figure_of_time_means(tmp_path):
     assert p.stderr.strip().splitlines()[-1].startswith("front_data_rescaled: error: T_MIN = 70")
 
 
-def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
-    # `continuum simulate` on a case file with a [twophase] table: the two-phase driver, its
-    # options from the table, the physics from [front] and the flags (--theta overrides 27)
-    case = tmp_path / "tp.toml"
+@pytest.fixture(scope="module")
+def simulated_twophase(tmp_path_factory):
+    # `continuum simulate` on a case file with a [twophase] table (the level set), t = 0.3:
+    # (the output folder, the run's stdout)
+    tmp = tmp_path_factory.mktemp("simulate")
+    case = tmp / "tp.toml"
     case.write_text('[front]\ntheta_deg = 27.0\nfroude = 2.0\n[twophase]\ndx = 0.5\nnz = 8\n'
                     'length_up = 12.0\nlength_down = 10.0\nt_end = 0.3\nsnap = "0.3"\n'
                     'checkpoint_every = 0\nvolume_correction = false\n'
-                    'refine_window = [2.0, 4.0]\ndx_window = 0.25\npressure = "discontinuous"\n')
-    out = tmp_path / "out"
+                    'refine_window = [2.0, 4.0]\ndx_window = 0.25\npressure = "discontinuous"\n'
+                    'pictures = false\n')
+    out = tmp / "out"
     p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out", str(out),
                         "--theta", "28"], env=ENV, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
+    return out, p.stdout
+
+
+def test_simulate_runs_a_twophase_case_file_with_physics_overrides(simulated_twophase, tmp_path):
+    # `continuum simulate` on a case file with a [twophase] table: the two-phase driver, its
+    # options from the table, the physics from [front] and the flags (--theta overrides 27)
+    out, _ = simulated_twophase
+    case = tmp_path / "bad.toml"
     s = json.loads((out / "summary.json").read_text())
     assert s["physics"]["theta_deg"] == 28.0 and s["physics"]["mu0"] == 0.41
     assert s["settings"]["volume_correction"] is False and s["settings"]["nz"] == 8
@@ -792,6 +803,180 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(tmp_path):
         lines = [ln for ln in p.stderr.strip().splitlines() if "error" in ln]
         assert p.returncode == 2 and "Traceback" not in p.stderr
         assert len(lines) == 1 and word in lines[0], p.stderr
+
+
+def _simpson_rows(z, f):
+    """Composite Simpson on profiles.csv's samples (an even number of equal intervals per mesh
+    row): exact for the cubic ψ u within a row."""
+    return float(np.sum((z[2::2] - z[:-2:2]) / 6.0 * (f[:-2:2] + 4.0 * f[1:-1:2] + f[2::2])))
+
+
+def test_twophase_run_writes_fields_profiles_local_numbers_and_progress(simulated_twophase, tmp_path):
+    # issue 4's outputs of the two-phase front (the level set at t = 0.3 from the seed's α = 1
+    # front, θ = 28°, Fr = 2): fields for ParaView, u(z) at stations, the local Ī and Fr, the
+    # estimated time left, the picture
+    import importlib.util
+    import xml.etree.ElementTree as ET
+
+    from continuum.physics import bagnold
+    out, stdout = simulated_twophase
+    s = json.loads((out / "summary.json").read_text())
+    case = FrontCase(eps_gamma=1e-3, delta_p=1e-3, **s["physics"])
+    sc, h, c, st = case.scales, case.h, s["c_nondim"], s["settings"]
+    U = sc["velocity"]
+    I_inf = bagnold.inertial_number_theta(case.rheo, case.theta)
+    # progress: each row has the time left to t_end at the wall time per unit simulated time
+    # since the march began (at most the whole wall time's rate: the start took some), 0 at t_end
+    rows = [ln for ln in stdout.splitlines() if ln.startswith("t ")]
+    assert rows and all(" eta_s " in ln for ln in rows)
+    hist = np.genfromtxt(out / "history.csv", delimiter=",", names=True, ndmin=1)
+    assert np.all(hist["eta_s"] > 0)
+    assert np.all(hist["eta_s"] <= (0.3 - hist["t"]) * hist["wall"] / hist["t"] * (1 + 1e-6))
+    assert s["last"]["eta_s"] == 0.0
+    # the case file's `pictures = false` is --no-pictures: the run says how to make them
+    assert f"pictures: by `continuum inspect {out}`" in stdout
+
+    # the fields, in SI, read back from fields.pvd (and named in fields.xdmf)
+    from continuum.io.inspect import load_fields     # (pyvista is imported there on use)
+    g = load_fields(out) if importlib.util.find_spec("pyvista") else None
+    names = {e.get("Name") for e in ET.parse(out / "fields.xdmf").getroot().iter("Attribute")}
+    assert names == {"velocity", "velocity_front", "pressure", "psi", "phi", "I", "eta", "gamma_dot"}
+    if g is not None:
+        f = {k: np.asarray(g.point_data[k]) for k in g.point_data.keys()}
+        assert set(f) == names
+        X = np.asarray(g.points)
+        assert g.bounds[:4] == pytest.approx((-12.0 * h, 10.0 * h, 0.0, 1.5 * h), abs=1e-12 * h)
+        # the lab frame is the front's plus c
+        du = f["velocity"] - f["velocity_front"]
+        assert np.abs(du[:, 0] - c * U).max() < 1e-12 * c * U and np.abs(du[:, 1:]).max() == 0.0
+        # on the bed farther than 1.5 ℓ into the grains (the no-slip penalty's full weight) the
+        # lab-frame velocity vanishes, to the penalty's slip τ_b/β ~ sin θ/1e4 (measured 2.4e-5 c);
+        # in the slip zone the grains slide (2.05 c at the contact point, measured)
+        bed = np.abs(X[:, 1]) < 1e-9 * h
+        no_slip = bed & (f["phi"] > 1.5 * st["slip_zone"] * h)
+        assert no_slip.sum() > 20 and np.abs(f["velocity"][no_slip]).max() < 1e-3 * c * U
+        assert np.abs(f["velocity"][bed & ~no_slip, 0]).max() > 0.1 * c * U
+        # I and η are the momentum equation's: I = (d/h∞)|γ̇|_ε/sqrt(φ p₊) at every node, η = μ(I)
+        # p₊/|γ̇|_ε in the grains (H(φ) = 1) and η_a in the light fluid (H = 0), to round-off
+        p, gd, eta = f["pressure"] / sc["pressure"], f["gamma_dot"] / sc["strain_rate"], f["eta"] / sc["viscosity"]
+        pp = 0.5 * (p + np.sqrt(p * p + case.delta_p ** 2))
+        np.testing.assert_allclose(f["I"], case.d / h * gd / np.sqrt(case.phi * pp), rtol=1e-9)
+        w = st["ls_width"] / st["nz"] * h
+        grains, light = f["phi"] > 1.001 * w, f["phi"] < -1.001 * w
+        assert grains.sum() > 100 and light.sum() > 100
+        np.testing.assert_allclose(eta[grains], (case.rheo.mu(f["I"]) * pp / gd)[grains], rtol=1e-9)
+        np.testing.assert_allclose(eta[light], st["eta_air"], rtol=1e-9)
+        np.testing.assert_array_equal(f["psi"][grains], 1.0)
+        np.testing.assert_array_equal(f["psi"][light], 0.0)
+
+    # front_profile.csv: ξ and h in m, the local Ī and Fr of the column's lab-frame mean ū
+    fp = np.genfromtxt(out / "front_profile.csv", delimiter=",", names=True)
+    assert fp.dtype.names == ("xi", "h", "alpha", "q", "I_mean", "froude_local")
+    assert fp["xi"][0] == pytest.approx(-11.75 * h) and fp["h"][0] == pytest.approx(0.9915 * h, rel=1e-3)
+    # upstream the uniform flow's: the first column (0.25 h∞ from the inflow) stands in the tail
+    # of this short domain at H = 0.9915, and Ī ∝ ū h^(-3/2): measured Ī +0.9%, Fr +5.8e-4
+    assert fp["froude_local"][0] == pytest.approx(case.froude_number, rel=3e-3)
+    assert fp["I_mean"][0] == pytest.approx(I_inf, rel=2e-2)
+    # everywhere Ī h/Fr = Ī∞/Fr∞ = (5/2)(d/h∞)/sqrt(φ): the same ū and h in both (Eq. defI)
+    wet = fp["h"] > 0.05 * h
+    np.testing.assert_allclose(fp["I_mean"][wet] * fp["h"][wet] / h / fp["froude_local"][wet],
+                               I_inf / case.froude_number, rtol=1e-9)
+    assert fp["I_mean"][wet].max() > 3 * I_inf          # the head shears faster
+
+    # profiles.csv: lab-frame u(z) and ψ(z) at columns along the front (SI)
+    stations = s["profile_stations"]
+    assert [x["name"] for x in stations] == ["upstream", "behind_10", "behind_4", "behind_2", "half", "head"]
+    assert stations[0]["column"] == 0
+    assert abs(fp["xi"][stations[4]["column"]] - s["xi_half_m"]) <= 0.25 * h     # the nearest column
+    pr = np.genfromtxt(out / "profiles.csv", delimiter=",", names=True)
+    assert pr.dtype.names == tuple(f"{n}_{k}" for k in range(6) for n in ("z", "u", "psi"))
+    worst = 0.0
+    for k, x in enumerate(stations):
+        i = x["column"]
+        assert x["xi_m"] == pytest.approx(fp["xi"][i], rel=1e-12)
+        z, u, ps = pr[f"z_{k}"] / h, pr[f"u_{k}"] / U, pr[f"psi_{k}"]
+        assert z[0] == 0.0 and z[-1] == pytest.approx(1.5, rel=1e-12)
+        # its depth integrals are the column's: ∫ψ = h, ∫ψ u = the lab-frame flux q + c h, to the
+        # quadratures' accuracy (H(φ(z)) is not a polynomial; Gauss in `columns`, Simpson here:
+        # measured 1.2e-5 and 3.1e-5 at most, in the head)
+        assert abs(_simpson_rows(z, ps) - fp["h"][i] / h) < 5e-5
+        worst = max(worst, abs(_simpson_rows(z, ps * u) - (fp["q"][i] + c * fp["h"][i] / h)))
+    assert worst < 1e-4
+    # upstream: the inflow's Bagnold profile half a column in. Measured 0.38% of its surface speed
+    # below z = 0.8 h∞ (the start's exact Bagnold flow after 0.3 time units in the tail of this
+    # domain, H = 0.9915), 2.5% at z = h∞, where the interface's smoothing (w = h∞/8) takes over
+    z, u = pr["z_0"] / h, pr["u_0"] / U
+    ub = bagnold.velocity_profile(np.clip(z, 0.0, 1.0), 1.0, case.theta, case.d / h, case.rheo, case.phi, g=1.0)
+    assert np.abs(u - ub)[z <= 0.8].max() < 1e-2 * ub.max()
+    assert abs(u[0]) < 1e-3 * c                              # the no-slip bed
+    zh, uh = pr["z_5"] / h, pr["u_5"] / U                    # the head: not the uniform flow
+    assert np.abs(uh - ub)[zh <= 0.3].max() > 0.1 * ub.max()
+
+    # the picture: the front coloured by the grains' I, the light fluid grey, streamlines
+    if g is None:
+        return
+    p = subprocess.run([sys.executable, "-m", "continuum", "inspect", str(out), "--png-dir", str(tmp_path)],
+                       env={k: v for k, v in ENV.items() if k != "DISPLAY"}, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert f"wrote {tmp_path / 'front_I_streamlines.png'}" in p.stdout
+    import matplotlib.image as mpimg
+    img = mpimg.imread(tmp_path / "front_I_streamlines.png")[..., :3]
+    assert img.shape[0] > 400 and img.shape[1] > 1000 and np.std(img) > 0.05
+    # the light fluid's grey, lit: (165, 163, 157); plasma's colours
+    grey = (np.ptp(img, axis=2) < 0.05) & (img[..., 0] > 0.3) & (img[..., 0] < 0.9)
+    coloured = np.ptp(img, axis=2) > 0.2
+    assert 0.2 < grey.mean() < 0.8 and 0.2 < coloured.mean() < 0.8, (grey.mean(), coloured.mean())
+
+
+@pytest.mark.mpi
+@pytest.mark.skipif(MPIRUN is None, reason="no mpirun")
+def test_twophase_outputs_two_ranks_equal_serial(tmp_path):
+    # the conservative interface at t = 0.2 on 1 and 2 ranks: the same front_profile.csv (Ī and Fr
+    # included) and profiles.csv, and the same continuous fields on the merged pieces
+    import importlib.util
+    script = os.path.join(REPO, "validation", "front_twophase.py")
+    common = ["--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10", "--snap", "0.2",
+              "--t-end", "0.2", "--checkpoint-every", "0", "--interface", "conservative", "--no-pictures"]
+    dirs = []
+    for ranks, prefix in ((1, []), (2, [MPIRUN, "-n", "2"])):
+        d = tmp_path / f"ranks{ranks}"
+        p = subprocess.run([*prefix, sys.executable, script, *common, "--out", str(d)], env=ENV,
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr[-3000:]
+        dirs.append(d)
+    a, b = dirs
+    for name in ("front_profile.csv", "profiles.csv"):
+        x, y = (np.genfromtxt(d / name, delimiter=",", names=True) for d in (a, b))
+        assert x.dtype.names == y.dtype.names
+        for k in x.dtype.names:       # measured 0 (front_profile, 12 digits) and 4e-14
+            assert np.nanmax(np.abs(x[k] - y[k])) <= 1e-8 * np.nanmax(np.abs(x[k])), (name, k)
+    # the conservative ψ is linear in z within a cell, u quadratic: Simpson is exact, and the
+    # profiles' ∫ψ and ∫ψ u are `columns`' h and q + c h to round-off
+    s = json.loads((a / "summary.json").read_text())
+    case = FrontCase(eps_gamma=1e-3, delta_p=1e-3, **s["physics"])
+    h, U, c = case.h, case.scales["velocity"], s["c_nondim"]
+    fp = np.genfromtxt(a / "front_profile.csv", delimiter=",", names=True)
+    pr = np.genfromtxt(a / "profiles.csv", delimiter=",", names=True)
+    for x in s["profile_stations"]:
+        k, i = x["k"], x["column"]
+        z, u, ps = pr[f"z_{k}"] / h, pr[f"u_{k}"] / U, pr[f"psi_{k}"]
+        assert abs(_simpson_rows(z, ps) - fp["h"][i] / h) < 1e-10
+        assert abs(_simpson_rows(z, ps * u) - (fp["q"][i] + c * fp["h"][i] / h)) < 1e-10
+    hb = np.genfromtxt(b / "history.csv", delimiter=",", names=True, ndmin=1)
+    assert np.all(hb["eta_s"] >= 0)
+    if importlib.util.find_spec("pyvista") is None:
+        return
+    from continuum.io.inspect import load_fields
+    ga, gb = load_fields(a), load_fields(b)
+    assert ga.n_points == gb.n_points
+    order = [np.lexsort(np.round(np.asarray(g.points)[:, :2] / h, 9).T) for g in (ga, gb)]
+    assert np.allclose(np.asarray(ga.points)[order[0]], np.asarray(gb.points)[order[1]], rtol=0, atol=1e-12 * h)
+    # (p, I, η, γ̇ are discontinuous across cells: their nodal values are one cell's, which
+    # depends on the partition)
+    for k in ("velocity", "velocity_front", "psi", "phi"):
+        va, vb = (np.asarray(g.point_data[k])[o] for g, o in zip((ga, gb), order))
+        assert np.abs(va - vb).max() <= 1e-8 * np.abs(va).max(), k
 
 
 def test_conservative_column_budget_closes_and_its_flux_is_the_column_mean():
@@ -1020,7 +1205,7 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
         grace = "Open MPI) 4." in subprocess.run([MPIRUN, "--version"], capture_output=True, text=True).stdout
     script = os.path.join(REPO, "validation", "front_twophase.py")
     cmd = [sys.executable, script, "--dx", "0.5", "--nz", "8", "--length-up", "12", "--length-down", "10",
-           "--snap", "100", "--t-end", "100", "--checkpoint-every", "0", "--out", str(tmp_path)]
+           "--snap", "100", "--t-end", "100", "--checkpoint-every", "0", "--out", str(tmp_path), "--no-pictures"]
     # (a test step takes < 1 s; mpirun waits twice the timeout before it exits)
     env = {**ENV, "OMPI_MCA_odls_base_sigkill_timeout": "5"} if sig == "SIGINT" else ENV
     p = subprocess.Popen(([MPIRUN, "-n", str(ranks)] if ranks > 1 else []) + cmd, env=env,
@@ -1043,6 +1228,12 @@ def test_an_interrupted_run_finishes_its_step_and_writes_the_checkpoint(tmp_path
     assert summ["failure"].startswith(f"interrupted ({'SIGTERM' if sig == 'SIGINT' else sig})")
     assert ck["front"]["t"] == summ["t"] and ck["loop"]["n"] == summ["steps"] >= 10
     assert ck["ranks"] == ranks and 0 < summ["t"] < 100
+    # the fields of the state it stopped at (SI time: t h∞/sqrt(g h∞)), for ParaView
+    import xml.etree.ElementTree as ET
+    t_si = FrontCase(eps_gamma=1e-3, delta_p=1e-3, **summ["physics"]).scales["time"] * summ["t"]
+    times = {float(e.get("Value")) for e in ET.parse(tmp_path / "fields.xdmf").getroot().iter("Time")}
+    assert len(times) == 1 and times.pop() == pytest.approx(t_si, rel=1e-12)
+    assert (tmp_path / "fields.pvd").is_file() and (tmp_path / "profiles.csv").is_file()
 
 
 def _initial_budget(nz, inflow_psi):

@@ -11,7 +11,7 @@ from continuum.physics.rheology import make_rheology
 from continuum.physics.twophase import (capsule_distance, capsule_flow, contact_points, distance_to_segments,
                                         front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, heaviside, heaviside_integral,
                                         layer_shear_rate, layer_velocity, profile_differences,
-                                        refine_window, zero_contour)
+                                        profile_stations, refine_window, zero_contour)
 
 RHEO = make_rheology("fractional", 0.41, 0.35, 0.38)
 THETA = math.radians(27.0)
@@ -143,6 +143,23 @@ def test_profile_differences_of_two_shifted_fronts():
     assert r["tip_a"] == pytest.approx(x_tip, abs=1e-3)
     assert r["tip_b"] - r["tip_a"] == pytest.approx(s, abs=2e-3)
     assert math.isnan(front_tip(xi, np.zeros_like(xi)))
+
+
+def test_profile_stations_of_a_tanh_front():
+    # H = (1 - tanh(ξ))/2 on columns 0.5 apart from -40: H = 1/2 at 0, the tip (H = 0.02) at
+    # atanh(0.96) = 1.946, the head halfway; each station the nearest column
+    xi = np.arange(-39.75, 10.0, 0.5)
+    H = 0.5 * (1.0 - np.tanh(xi))
+    st = profile_stations(xi, H)
+    assert [n for n, _ in st] == ["upstream", "behind_10", "behind_4", "behind_2", "half", "head"]
+    x = [xi[i] for _, i in st]
+    assert x[0] == -39.75 and np.allclose(np.abs(np.array(x[1:5]) - [-10.0, -4.0, -2.0, 0.0]), 0.25)
+    assert abs(x[5] - 0.5 * 1.75) <= 0.25         # the tip column: 1.75 (H = 0.0293)
+    # a short domain: the stations upstream of the first column are left out; no H = 1/2
+    # crossing: the upstream one alone
+    assert [n for n, _ in profile_stations(xi[xi > -5], H[xi > -5])] == ["upstream", "behind_4", "behind_2",
+                                                                        "half", "head"]
+    assert profile_stations(xi, 0.4 * H) == [("upstream", 0)]
 
 
 def test_contact_points_are_the_zeros_of_the_piecewise_linear_bed_values():

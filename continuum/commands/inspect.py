@@ -2,7 +2,10 @@
 
 Reads RESULT_DIR/fields.pvd (written by `continuum bagnold` and the validation scripts),
 prints each field with its range (vectors by magnitude) and writes, with pyvista off-screen,
-velocity.png (magnitude with glyphs), pressure.png and I.png into RESULT_DIR (or --png-dir).
+velocity.png (magnitude with glyphs), pressure.png and I.png into RESULT_DIR (or --png-dir);
+for a front (a steady moving-layer one, a two-phase one in any state) also
+front_I_streamlines.png, the front coloured by I (the grains only, ψ > 1/2, for the two-phase
+front) with streamlines in the front's frame.
 
 example:  continuum inspect results/bagnold
 """
@@ -42,6 +45,8 @@ def run(a) -> int:
         if summ.is_file():
             import json
             s = json.loads(summ.read_text())
-            if s.get("steady") and "xi_half_m" in s:
+            # a moving-layer front once steady; a two-phase front in whatever state (its
+            # summary says which), where it has an H = 1/2 point
+            if (s.get("steady") or s.get("case") == "front_twophase") and s.get("xi_half_m") is not None:
                 print(f"  wrote {insp.render_front(grid, out, s['c'], s['h_inf'], s['xi_half_m'])}")
     return 0

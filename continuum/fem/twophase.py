@@ -1286,6 +1286,13 @@ class TwoPhaseFront:
             alpha = np.where(m1 > 0, h * m2 / m1**2, np.nan)
             umean = np.where(h > 0, m1 / h, np.nan)
         out = {"xi": self.col_x, "h": h, "q": q, "alpha": alpha, "u_mean": umean}
+        # the column's mean inertial number (Eq. defI, `bagnold.mean_inertial_number`) and local
+        # Froude number ū/sqrt(h cos θ), as the moving layer's (`front.TravellingFront.columns`),
+        # of the flow's grains: ū the H(φ)-weighted lab-frame mean over their depth h = ∫H(φ)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out["I_mean"] = np.where(h > 0, bagnold.mean_inertial_number(
+                umean, h, self.theta, self.d_over_h, self.case.phi, g=1.0), np.nan)
+            out["froude_local"] = np.where(h > 0, umean / np.sqrt(h * math.cos(self.theta)), np.nan)
         if self.conservative:
             # h and q of the conserved ψ (what the transport balances: its column flux is the
             # steady-state check); α and ū of the flow's grains H(φ) (ψ's tanh tails add the
@@ -1294,3 +1301,59 @@ class TwoPhaseFront:
             P = self.probe(self.psi).reshape(nx, nzg)
             out.update(h_flow=h, h=(P * w).sum(axis=1), q=(P * ux * w).sum(axis=1))
         return out
+
+    # ------------------------------------------------------------ output
+    def grain_fraction_field(self):
+        """The grain fraction as a Q1 Function: ψ (conservative interface), else H(φ) at the
+        nodes, interpolated between them (`columns` and `profiles` take H of the interpolated φ
+        instead, which the flow sees)."""
+        if self.conservative:
+            return self.psi
+        f = fem.Function(self.L)
+        f.x.array[:] = heaviside_np(self.phi.x.array, self.s.ls_width / self.s.nz)
+        return f
+
+    def output_fields(self) -> dict:
+        """Degree-1 Functions (nondimensional, `results.write_fields` makes them SI) for
+        ParaView and `continuum inspect`: ``velocity`` in the lab frame (u + c e_ξ: the bed moves
+        at -c in the front's frame), ``velocity_front`` (u), ``pressure`` (relative to the light
+        fluid's hydrostatic state), ``psi`` (the grain fraction: `grain_fraction_field`), ``phi``
+        (the signed distance to the interface, > 0 in the grains), and the momentum equation's
+        own ``I`` (μ(I)'s inertial number, `flow.rheofields`: meaningless in the light fluid,
+        where p₊ → δ_p), ``eta`` ((1 - H) η_a + H μ(I) p₊/|γ̇|_ε) and ``gamma_dot``, interpolated at
+        the Q1 nodes (collective)."""
+        if not hasattr(self, "_derived"):
+            self.V1v = compat.vector_space(self.msh, 1)
+            self._derived = {n: compat.expression(e, self.L) for n, e in
+                             (("I", self.rf.I), ("eta", self.eta), ("gamma_dot", self.rf.gamma_dot))}
+            self._p_expr = compat.expression(ufl.split(self.U)[1], self.L)   # P1disc or Q1
+        u = self.U.sub(0).collapse()
+        out = flow.degree1_fields(self.V1v, self.L, u, self._p_expr, self._derived, u_shift=self.c)
+        front = fem.Function(self.V1v, name="velocity_front")
+        front.interpolate(u)
+        psi = fem.Function(self.L, name="psi")
+        psi.x.array[:] = self.grain_fraction_field().x.array
+        phi = fem.Function(self.L, name="phi")
+        phi.x.array[:] = self.phi.x.array
+        # (velocity, velocity_front, pressure, psi, phi, I, eta, gamma_dot)
+        return {"velocity": out.pop("velocity"), "velocity_front": front, "pressure": out.pop("pressure"),
+                "psi": psi, "phi": phi, **out}
+
+    def profiles(self, stations, per_row: int = 4) -> dict:
+        """Lab-frame u(z) and the grain fraction ψ(z) over the whole height at stations ξ
+        (nondimensional; collective): {ξ: (z, u, ψ)}, ``per_row`` equal intervals in each row of
+        the mesh. ψ is `columns`' weight: the conservative interface's ψ, linear in z within a
+        cell (u is quadratic), so that composite Simpson per row integrates ψ u exactly and
+        ∫ψ u dz at a column midpoint is `columns`' q + c h to round-off; the level set's H(φ(z)),
+        to the quadrature's accuracy."""
+        k = np.arange(per_row)[None, :] / per_row
+        z = np.append((self.zs[:-1, None] + k * np.diff(self.zs)[:, None]).ravel(), self.zs[-1])
+        zp = z.copy()
+        # the ends pulled inside by a relative 1e-12 (round-off cannot put them outside the mesh)
+        zp[0], zp[-1] = 1e-12 * self.zs[-1], self.zs[-1] * (1.0 - 1e-12)
+        xs = np.asarray(stations, dtype=float)
+        P = Probe(self.msh, np.array([[x, zz] for x in xs for zz in zp]))
+        u = P(self.U.sub(0).collapse())[:, 0].reshape(len(xs), -1) + self.c
+        f = (P(self.psi) if self.conservative
+             else heaviside_np(P(self.phi), self.s.ls_width / self.s.nz)).reshape(len(xs), -1)
+        return {float(x): (z.copy(), u[i], f[i]) for i, x in enumerate(xs)}

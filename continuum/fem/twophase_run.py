@@ -137,6 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="do not shift the level set to the tracked grain volume at each "
                          "re-initialisation")
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
+    ap.add_argument("--no-pictures", dest="pictures", action="store_false",
+                    help="do not render the fields' pyvista pictures at the end (`continuum inspect "
+                         "DIR` makes them later)")
     ap.add_argument("--checkpoint-every", type=int, default=50,
                     help="write a checkpoint to --out every this many steps (0: only at the end)")
     ap.add_argument("--resume", metavar="DIR",
@@ -347,6 +350,7 @@ def main(argv=None) -> int:
         print("to stop with a checkpoint: kill -USR1 <mpirun's pid> (Open MPI 4: Ctrl-C needs "
               "OMPI_MCA_odls_base_sigkill_timeout=30 in mpirun's environment; Open MPI 5 kills at once)",
               flush=True)
+    run_start = (tp.t, time.perf_counter() - t0)     # for the progress rows' eta_s
     while tp.t < a.t_end - 1e-12:
         n += 1
         dt_nom = min(dt_nom * 1.2, a.dt_max) if n > 1 else dt_nom
@@ -368,7 +372,7 @@ def main(argv=None) -> int:
             failure = (f"t = {tp.t:.3f}, step {n}: the interface moves at {rate:.3g} c "
                        f"(> {a.max_speed:g} c): the flow bursts")
         if n % 10 == 0:
-            row = history_row(tp, n, dt, halvings, rep, rate, time.perf_counter() - t0)
+            row = history_row(tp, n, dt, halvings, rep, rate, time.perf_counter() - t0, a.t_end, run_start)
             hist.append(row)
             if rank0:
                 print(" ".join(f"{k} {v:.4g}" for k, v in row.items()), flush=True)
@@ -399,13 +403,29 @@ def main(argv=None) -> int:
             checkpoint()
     if failure is None or failure.startswith("interrupted"):
         checkpoint()      # a finished or interrupted run can be continued (--resume)
+    # the fields for ParaView and `continuum inspect` (fields.xdmf and fields.pvd, SI by the
+    # case's scales: `TwoPhaseFront.output_fields`), written first: a run that fails keeps its
+    # last fields, and its summary says why
+    from continuum.io import results
+    results.write_fields(os.path.join(a.out, "fields.xdmf"), tp.msh, tp.output_fields(), case.scales,
+                         t=tp.t * case.scales["time"], comm=comm)
     col = tp.columns()
     wet = col["h"] > 0.01
+    # lab-frame u(z) and ψ(z) over the whole height at columns along the front (profiles.csv)
+    from continuum.physics.travelling import _crossing
+    from continuum.physics.twophase import profile_stations
+    stations = profile_stations(col["xi"], col["h"])
+    prof = tp.profiles([col["xi"][i] for _, i in stations])
+    from continuum.errors import ParameterError
+    try:
+        xi_half = _crossing(col["xi"], col["h"], 0.5)
+    except ParameterError:      # no H = 1/2 crossing
+        xi_half = None
     # the criteria of the final state (the history's rows are every 10 steps)
     last = hist[-1] if hist else {}
     if rep is not None and (not last or last["step"] != n) and (failure is None
                                                                 or failure.startswith("interrupted")):
-        last = history_row(tp, n, dt_prev, halvings, rep, rate, time.perf_counter() - t0)
+        last = history_row(tp, n, dt_prev, halvings, rep, rate, time.perf_counter() - t0, a.t_end, run_start)
     # the column flux: with the conservative interface the step's exact column budget (the
     # grains' flux across each column relative to the inflow's: `TwoPhaseFront.column_budget`)
     q_key = "flux_max" if tp.conservative else "q_max"
@@ -432,6 +452,11 @@ def main(argv=None) -> int:
         "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
         "wall_time_s": time.perf_counter() - t0,
         "theory_H_at_inflow": h_inflow,
+        # the H = 1/2 point (m, in the front's frame: `continuum inspect` centres its picture there)
+        "xi_half_m": None if xi_half is None else xi_half * case.h,
+        # profiles.csv's stations (its columns z_k, u_k, psi_k): the column and its ξ (m)
+        "profile_stations": [{"name": nm, "k": k, "column": int(i), "xi_m": float(col["xi"][i]) * case.h}
+                             for k, (nm, i) in enumerate(stations)],
         "started_from": a.start_from,
         "remap_volume_change": getattr(tp, "remap_volume_change", None),
         # where the grains enter and leave (with inflow_psi = "tanh" the light fluid's inflow
@@ -473,9 +498,17 @@ def main(argv=None) -> int:
             for r in profiles:
                 f.write(",".join(f"{v:.8g}" for v in r) + "\n")
         with open(os.path.join(a.out, "front_profile.csv"), "w") as f:
-            f.write("xi,h,alpha,q\n")
-            for x, h, al, q in zip(col["xi"], col["h"], col["alpha"], col["q"]):
-                f.write(f"{x * L:.8g},{h * L:.8g},{al:.8g},{q:.8g}\n")
+            # xi, h in m; alpha, the column's mean inertial number and local Froude number
+            # (`TwoPhaseFront.columns`) dimensionless; q front-frame, in h_inf sqrt(g h_inf)
+            f.write("xi,h,alpha,q,I_mean,froude_local\n")
+            for x, h, al, q, im, fr in zip(col["xi"], col["h"], col["alpha"], col["q"], col["I_mean"],
+                                           col["froude_local"]):
+                f.write(",".join(f"{v:.12g}" for v in (x * L, h * L, al, q, im, fr)) + "\n")
+        # the moving layer's layout (z_k, u_k: m, m/s; `continuum.fem.front.run_front`) and psi_k
+        results.write_table(os.path.join(a.out, "profiles.csv"),
+                            {f"{name}_{k}": arr for k, (z, u, ps) in enumerate(prof.values())
+                             for name, arr in (("z", z * L), ("u", u * case.scales["velocity"]),
+                                               ("psi", ps))})
         if budget is not None:
             write_budget(os.path.join(a.out, "column_budget.csv"), budget, col)
         with open(os.path.join(a.out, "contour_un.csv"), "w") as f:
@@ -487,8 +520,29 @@ def main(argv=None) -> int:
         summary["comparison"] = compare(a.out, case, suffix)
         with open(os.path.join(a.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=1, default=float)
+        pictures(a.out, a.pictures)
         print(json.dumps({k: summary[k] for k in ("steady", "failure", "t", "steps", "dofs", "wall_time_s")}))
     return 0 if failure is None else 1
+
+
+def pictures(out, render: bool = True) -> None:
+    """The fields' pictures by `continuum inspect` (velocity, p, I, and the front coloured by
+    the grains' I with streamlines in the front's frame, front_I_streamlines.png), in a separate
+    process as the moving layer's (VTK's renderer next to PETSc/MPI; pyvista is the optional
+    [view] extra); a failure is reported, not raised. ``render`` False (--no-pictures): only says
+    how to make them (~3 s)."""
+    import subprocess
+    if not render:
+        print(f"pictures: by `continuum inspect {out}`", flush=True)
+        return
+    try:
+        r = subprocess.run([sys.executable, "-m", "continuum", "inspect", str(out)], capture_output=True,
+                           text=True, timeout=600)
+        ok, why = r.returncode == 0, (r.stderr.strip().splitlines() or [""])[-1]
+    except (OSError, subprocess.TimeoutExpired) as e:
+        ok, why = False, str(e)
+    print("pictures: written by continuum inspect" if ok else f"pictures: none (continuum inspect "
+          f"failed: {why})", flush=True)
 
 
 PHYSICS = PHYSICS_FLAGS       # command-line flag -> FrontCase field
@@ -505,9 +559,11 @@ OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, 
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
 
 
-def history_row(tp, n, dt, halvings, rep, rate, wall) -> dict:
+def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) -> dict:
     """One row of history.csv: the step, the interface speed, volume, column flux, tip and
-    contact points, and the conservative interface's bounds, mist and column budget (collective)."""
+    contact points, and the conservative interface's bounds, mist and column budget (collective).
+    With ``t_end`` and ``start`` = (t, wall) where this process started marching: ``eta_s``, the
+    estimated wall time (s) left to t_end at this process's wall time per unit simulated time."""
     col = tp.columns()
     cps = tp.contact_points()
     wet = col["h"] > 0.01
@@ -522,6 +578,8 @@ def history_row(tp, n, dt, halvings, rep, rate, wall) -> dict:
            # the body's grid-scale mode (20 h∞ behind the initial H = 1/2 point)
            "grid_mode": grid_mode_amplitude(col["xi"], col["h"], -20.0),
            "wall": wall}
+    if t_end is not None and start is not None:
+        row["eta_s"] = max(t_end - tp.t, 0.0) * (wall - start[1]) / max(tp.t - start[0], 1e-12)
     un = tp.contour_normal_velocity()
     row["un_max"], row["un_max_away"] = un["max"], un["max_away"]
     row["div_cut_max"] = tp.cell_divergence()["cut_max"]

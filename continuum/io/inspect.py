@@ -81,6 +81,13 @@ def field_ranges(grid) -> dict:
     return out
 
 
+def _grains_clim(g, name: str):
+    """The colour range of ``name`` over the grains' nodes (ψ > 1/2) up to its 95th percentile:
+    at the surface p₊ -> 0 and I grows without bound (None: no grains)."""
+    v = np.asarray(g.point_data[name])[np.asarray(g.point_data["psi"]) > 0.5]
+    return [float(v.min()), float(np.quantile(v, 0.95))] if v.size else None
+
+
 def render(grid, out_dir, window=(1600, 600)) -> list[Path]:
     """Write the PNG pictures of PICTURES into ``out_dir``; returns their paths."""
     import pyvista as pv
@@ -108,7 +115,13 @@ def render(grid, out_dir, window=(1600, 600)) -> list[Path]:
             label = {"pressure": "p (Pa)", "I": "I"}[field]
             g = grid.copy()
             g.point_data[label] = np.asarray(grid.point_data[field])
-            pl.add_mesh(g, scalars=label, cmap="plasma", scalar_bar_args=_BAR)
+            clim = None
+            if field == "I" and "psi" in names:
+                # the two-phase front's: I of the grains (ψ > 1/2), the light fluid grey
+                clim = _grains_clim(g, label)
+                pl.add_mesh(g.clip_scalar(scalars="psi", value=0.5, invert=True), color="lightgrey")
+                g = g.clip_scalar(scalars="psi", value=0.5, invert=False)
+            pl.add_mesh(g, scalars=label, cmap="plasma", clim=clim, scalar_bar_args=_BAR)
         pl.view_xy()
         try:
             pl.camera.tight(padding=0.12, view="xy")
@@ -128,6 +141,15 @@ def summary_lines(result_dir) -> list[str]:
     if not p.is_file():
         return []
     s = json.loads(p.read_text())
+    if s.get("case") == "front_twophase":    # a two-phase front run (continuum.fem.twophase_run)
+        crit = s.get("criteria") or {}
+        lines = [f"steady: {s.get('steady')} (failed: {', '.join(k for k, v in crit.items() if not v) or 'none'}), "
+                 f"t = {s.get('t')}, {s.get('steps')} steps, interface speed/c = {s.get('kinematic_residual')}, "
+                 f"volume defect = {s.get('mass_error')}, c = {s.get('c')} m/s, Fr = {s.get('froude')}, "
+                 f"{s.get('dofs')} dofs"]
+        if s.get("failure"):
+            lines.append(f"failure: {s['failure']}")
+        return lines
     if "steady" in s:    # a travelling-front run
         lines = [f"steady: {s.get('steady')} ({s.get('steady_criterion')}), |u.n|/c = {s.get('kinematic_residual')}, "
                  f"flux spread = {s.get('flux_nonuniformity')}, mass error = {s.get('mass_error')}, "
@@ -150,7 +172,10 @@ def render_front(grid, out_dir, c: float, h_inf: float, xi_half: float, window=(
                  span=(-12.0, 6.0), stretch: float = 4.0) -> Path:
     """front_I_streamlines.png: the front region ξ - ξ(H = 1/2) in ``span`` (units h∞), heights
     stretched by ``stretch``, coloured by I, with streamlines of the velocity in the front's
-    frame (lab velocity - c): the surface flow overrunning the front and turning at the toe."""
+    frame (lab velocity - c, or the grid's ``velocity_front``): the surface flow overrunning the
+    front and turning at the toe. A grid with the grain fraction ``psi`` (the two-phase front's)
+    is coloured by I only where ψ > 1/2 (the grains: I means nothing in the light fluid, where
+    the pressure vanishes), the light fluid grey."""
     import pyvista as pv
     pv.OFF_SCREEN = True
     g = grid.clip_box([xi_half + span[0] * h_inf, xi_half + span[1] * h_inf, -1.0, 1.0, -1.0, 1.0],
@@ -159,8 +184,11 @@ def render_front(grid, out_dir, c: float, h_inf: float, xi_half: float, window=(
     pts = np.array(g.points)
     pts[:, 1] *= stretch
     g.points = pts
-    rel = np.array(g.point_data["velocity"])
-    rel[:, 0] -= c
+    if "velocity_front" in g.point_data:
+        rel = np.array(g.point_data["velocity_front"])
+    else:
+        rel = np.array(g.point_data["velocity"])
+        rel[:, 0] -= c
     rel[:, 1] *= stretch
     g.point_data["u - c (front frame)"] = rel
     g.point_data["I"] = np.asarray(g.point_data["I"])
@@ -170,7 +198,13 @@ def render_front(grid, out_dir, c: float, h_inf: float, xi_half: float, window=(
     seeds2 = pv.Line((xi_half + 2.0 * h_inf, 0.05 * zmax, 0.0), (xi_half + 2.0 * h_inf, 0.5 * zmax, 0.0),
                      resolution=6)
     pl = pv.Plotter(off_screen=True, window_size=list(window))
-    pl.add_mesh(g, scalars="I", cmap="plasma", scalar_bar_args=_BAR)
+    grains = "psi" in g.point_data
+    if grains:
+        pl.add_mesh(g.clip_scalar(scalars="psi", value=0.5, invert=True), color="lightgrey")
+        pl.add_mesh(g.clip_scalar(scalars="psi", value=0.5, invert=False), scalars="I", cmap="plasma",
+                    clim=_grains_clim(g, "I"), scalar_bar_args=_BAR)
+    else:
+        pl.add_mesh(g, scalars="I", cmap="plasma", scalar_bar_args=_BAR)
     for sd in (seeds, seeds2):
         try:
             kw = dict(vectors="u - c (front frame)", integration_direction="both",
@@ -188,7 +222,8 @@ def render_front(grid, out_dir, c: float, h_inf: float, xi_half: float, window=(
         pl.camera.tight(padding=0.05, view="xy")
     except (AttributeError, TypeError):
         pl.reset_camera()
-    pl.add_text(f"I, streamlines of u - c; heights x{stretch:g}", font_size=10)
+    pl.add_text(f"I{' of the grains (psi > 1/2)' if grains else ''}, streamlines of u - c; "
+                f"heights x{stretch:g}", font_size=10)
     path = Path(out_dir) / "front_I_streamlines.png"
     pl.screenshot(str(path))
     pl.close()

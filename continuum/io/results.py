@@ -2,7 +2,8 @@
 
 * ``fields.xdmf`` (+ ``.h5``) and ``fields.pvd`` (+ ``.vtu``, read by `continuum inspect`):
   velocity (m/s), pressure (Pa), I (-), eta (Pa s),
-  gamma_dot (1/s), interpolated to degree-1 Lagrange on the mesh (in metres), for ParaView;
+  gamma_dot (1/s) (the two-phase front adds velocity_front (m/s), psi (-) and phi (m):
+  `FIELD_UNITS`), interpolated to degree-1 Lagrange on the mesh (in metres), for ParaView;
   the P1 interpolation makes the same file valid for dolfinx 0.5 and 0.9 (0.9's XDMF refuses
   P2 on a P1 mesh), and VTX/ADIOS2 is absent from Debian's 0.5.2.
 * ``profile.csv``: columns ``z,u`` (m, m/s) at the sampling station, plus ``u_exact``.
@@ -23,7 +24,9 @@ import numpy as np
 #: SI unit and the key of `BagnoldCase.scales` that converts each field
 FIELD_UNITS = {"velocity": ("m/s", "velocity"), "pressure": ("Pa", "pressure"),
                "I": ("1", None), "eta": ("Pa s", "viscosity"),
-               "gamma_dot": ("1/s", "strain_rate")}
+               "gamma_dot": ("1/s", "strain_rate"),
+               # the two-phase front's (`TwoPhaseFront.output_fields`)
+               "velocity_front": ("m/s", "velocity"), "psi": ("1", None), "phi": ("m", "length")}
 
 
 def prepare(outdir, comm) -> Path:

@@ -26,6 +26,8 @@ import math
 import numpy as np
 from scipy import optimize
 
+from continuum.errors import ParameterError
+
 
 def heaviside(phi, w: float):
     """(H) on numpy arrays."""
@@ -231,6 +233,37 @@ def front_tip(xi: np.ndarray, h: np.ndarray, level: float = 0.02) -> float:
     """The last column (largest ξ) whose depth exceeds ``level`` (h∞); NaN if none."""
     wet = np.nonzero(np.asarray(h) > level)[0]
     return float(np.asarray(xi)[wet.max()]) if wet.size else float("nan")
+
+
+#: the stations of a front's u(z) profiles: name -> offset from the H = 1/2 point (h∞); besides
+#: "upstream" (the first column) and "head" (halfway from H = 1/2 to the tip)
+PROFILE_OFFSETS = {"behind_10": -10.0, "behind_4": -4.0, "behind_2": -2.0, "half": 0.0}
+
+
+def profile_stations(xi: np.ndarray, h: np.ndarray) -> list:
+    """The columns (ξ ascending, ``xi`` the column midpoints) where a front's depth profiles are
+    sampled: [(name, index into xi)], each column once: "upstream" (the first, half a column
+    from the inflow: its Bagnold profile), "behind_10", "behind_4", "behind_2" and "half"
+    (nearest the H = 1/2 point plus the offsets of `PROFILE_OFFSETS`, those downstream of
+    "upstream") and "head" (halfway from H = 1/2 to the tip, `front_tip`). Without an H = 1/2
+    crossing (a front that never rises from below 1/2) only "upstream"."""
+    from continuum.physics.travelling import _crossing
+    xi, h = np.asarray(xi, dtype=float), np.asarray(h, dtype=float)
+    near = lambda x: int(np.argmin(np.abs(xi - x)))       # noqa: E731
+    out = [("upstream", 0)]
+    try:
+        x_half = _crossing(xi, h, 0.5)
+    except ParameterError:
+        return out
+    targets = [(k, x_half + d) for k, d in PROFILE_OFFSETS.items()]
+    tip = front_tip(xi, h)
+    if math.isfinite(tip) and tip > x_half:
+        targets.append(("head", 0.5 * (x_half + tip)))
+    for name, x in targets:
+        i = near(x)
+        if i > out[-1][1]:
+            out.append((name, i))
+    return out
 
 
 def profile_differences(xi: np.ndarray, h_a, alpha_a, h_b, alpha_b,
