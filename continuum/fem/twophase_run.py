@@ -18,9 +18,13 @@ interface; `--slip-friction MU_B` makes the grains there slide with Coulomb fric
 the bed rows below 0.3 h∞ halved, the global volume correction on (docs/front.md).
 
 Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; writes snapshots
-(snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv),
-h(ξ) and α(ξ) (front_profile.csv), u·n/c along the interface's contour, n out of the grains
-(contour_un.csv), the
+(snapshots.png: lab-frame u, interface, front-frame streamlines), the history (history.csv,
+with `eta_s`, the wall time left), h(ξ), α(ξ), the column's Ī and local Fr (front_profile.csv),
+lab-frame u(z) at stations (profiles.csv), the fields for ParaView (fields.xdmf, fields.pvd:
+u, p, ψ, I, η; written first, so a failed run keeps them) and their pictures (`continuum
+inspect`: front_I_streamlines.png; `--no-pictures` skips them), the comparison with the seed's
+fronts (front_comparison.png) and the front rheometry (front_rheometry.png: case 3), u·n/c
+along the interface's contour, n out of the grains (contour_un.csv), the
 flow's cell-mean divergence (summary.json's ``divergence``: `TwoPhaseFront.cell_divergence`)
 and summary.json with the steady-state criteria of the
 moving-layer issue, read for a diffuse interface: the interface's own speed (the kinematic
