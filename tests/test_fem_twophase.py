@@ -46,10 +46,18 @@ ue = layer_velocity(z, tp.theta, tp.rheo, tp.d_over_h, case.phi, s.ls_width / nz
 ub = bagnold.velocity_profile(np.clip(z, 0, 1), 1.0, tp.theta, tp.d_over_h, tp.rheo, case.phi,
                               g=1.0 - s.rho_ratio)
 g = z <= 1.0
+st = tp.stress_columns()      # collective: the depth-integrated balance (case 3)
+k = slice(2, -2)              # away from the layer's ends
+hg, wt = st["h_grains"][k], st["weight"]
+bal = {"tau_b": float(np.abs(st["tau_b"][k] / (wt * np.sin(tp.theta) * hg) - 1.0).max()),
+       "p_bed": float(np.abs(st["p_bed"][k] / (wt * np.cos(tp.theta) * hg) - 1.0).max()),
+       "S": float(np.abs(st["S"][k] / st["S_hydrostatic"][k] - 1.0).max()),
+       "A": float(np.abs(st["A"][k]).max()), "h": float(np.abs(hg - 1.0).max())}
 if MPI.COMM_WORLD.rank == 0:
     print(json.dumps({"converged": rep["converged"], "u": u[:, 0].tolist(), "w": u[:, 1].tolist(),
                       "err_smoothed": float(np.abs(u[:, 0] - ue).max() / ue.max()),
-                      "flux_ratio": float(np.trapz(u[g, 0], z[g]) / np.trapz(ub[g], z[g]))}))
+                      "flux_ratio": float(np.trapz(u[g, 0], z[g]) / np.trapz(ub[g], z[g])),
+                      "balance": bal}))
 """
 
 FRONT_SCRIPT = """
@@ -103,6 +111,16 @@ def test_flat_layer_matches_the_smoothed_exact_solution(serial_layer):
     assert a["err_smoothed"] < 1.2e-3
     # and the smoothed model is the Bagnold layer (weight in the light fluid) to 2e-4 in flux
     assert abs(a["flux_ratio"] - 1.0) < 1e-3
+    _assert_flat_balance(a["balance"])
+
+
+def _assert_flat_balance(b):
+    # `stress_columns` on the steady flat layer: the bed carries the column's weight, τ_b =
+    # (1 - r) sin θ h and p_b = (1 - r) cos θ h (measured 6e-6 to 1.5e-4 and 1.4e-7), the
+    # normal stress is hydrostatic to the smoothed interface's spread (8.2e-5), and there is
+    # no convective momentum (2.9e-6: the march's stopping tolerance)
+    assert b["h"] < 1e-12
+    assert b["tau_b"] < 5e-4 and b["p_bed"] < 1e-6 and b["S"] < 2e-4 and b["A"] < 1e-5
 
 
 @pytest.mark.mpi
@@ -128,6 +146,7 @@ def test_slip_zone_penalty_is_no_slip_away_from_the_interface(serial_layer, tmp_
     # from the bed to the top like an unfinished approach)
     assert np.max(np.abs(ub - ua - slip)) < 1e-7 * np.max(np.abs(ua)) + 1e-8
     assert np.max(np.abs(np.array(b["w"]) - np.array(serial_layer["w"]))) < 1e-8
+    _assert_flat_balance(b["balance"])      # τ_b: the weak form's penalty traction
 
 
 def test_slip_zone_coulomb_sliding_is_exact_on_a_flat_layer(serial_layer, tmp_path):
@@ -149,6 +168,7 @@ def test_slip_zone_coulomb_sliding_is_exact_on_a_flat_layer(serial_layer, tmp_pa
     # nz = 40; -1.1e-5 and 1.1e-6 at nz = 80 (so it is the mesh, converging)
     assert ub[0] == pytest.approx(slide, rel=1e-3)
     assert np.max(np.abs(ub - ua - ub[0])) < 1e-4 * np.max(np.abs(ua))
+    _assert_flat_balance(b["balance"])      # τ_b: the weak form's Coulomb traction μ_b p₊ s
 
 
 @pytest.fixture(scope="module")
@@ -1436,5 +1456,29 @@ def test_front_rheometry_of_a_dry_bed_front_recovers_the_imposed_law(fr, tmp_pat
         assert r[own]["n"] > 100 and r[own]["I_range"][0] < r[own]["I_range"][1]
         # the wrong α: the (α − 1) Fr² h∞/h h' term, larger at the larger Fr
         assert r[other]["rms_mu_error"] > (0.02 if fr == 0.5 else 0.1)
+    # the balance's split, fed the seed's own front as an exact depth-averaged state (weight 1,
+    # hydrostatic S, A the reading's inertia, τ_b = μ(Ī) h cos θ at I_bed = Ī): every part and
+    # the residual vanish to the ODE's accuracy
+    from continuum.physics.bagnold import mean_velocity
+    from continuum.physics.travelling import front_rheometry
+    th = case.theory(1.25)
+    X, H = th.profile(0.01 if th.has_tail else 0.0, 0.99, 2000)
+    x = X / th.slope_excess
+    o = np.argsort(x)
+    x, H = x[o], H[o]
+    c = mean_velocity(1.0, case.theta, case.d / case.h, case.rheo, case.phi, g=1.0)
+    I, _ = front_rheometry(x, H, 1.25, 0.0, c, case.theta, case.d / case.h, case.phi)
+    I = np.r_[I[0], I, I[-1]]
+    ct = math.cos(case.theta)
+    stress = {"h_grains": H, "S": 0.5 * ct * H**2, "S_hydrostatic": 0.5 * ct * H**2,
+              "A": np.gradient(1.25 * H * c * c, x) - c * c * np.gradient(H, x), "m1": c * H,
+              "m2": 1.25 * H * c * c, "tau_b": case.rheo.mu(I) * H * ct, "p_bed": H * ct, "I_bed": I,
+              "weight": 1.0, "c": c}
+    r = front_rheometry_of(x[::-1], H[::-1], np.full_like(x, 1.25), case, stress={
+        k: (v[::-1] if np.ndim(v) else v) for k, v in stress.items()})      # any order of columns
+    b = r["balance"]["band"]
+    assert b["columns"] > 100
+    for k, v in b.items():
+        assert k == "columns" or abs(v) < 1e-5, (k, v)
     rheometry_figure(tmp_path / "r.png", r, case, "test")
     assert (tmp_path / "r.png").stat().st_size > 1000

@@ -467,14 +467,16 @@ class TwoPhaseFront:
                 # Newton then converges linearly, by 1/2 per iteration, and fails at dt = 0.05
                 # (measured); a return to -c in the air within phi_cap is under-resolved
                 R = heaviside(self.phi - 0.5 * ell, 0.5 * ell)
-                F += s.bed_penalty * (u[0] + c * R) * v[0] * self.ds(self.tags["bed"])
+                tau_bed = s.bed_penalty * (u[0] + c * R)
             else:
-                F += s.bed_penalty * no_slip * (u[0] + c) * v[0] * self.ds(self.tags["bed"])
+                tau_bed = s.bed_penalty * no_slip * (u[0] + c)
             if mu_b > 0:
                 # Coulomb sliding in the zone: τ_b = μ_b p₊ (u + c)/|u + c|_ε (p ≈ 0 in the air)
                 slide = (u[0] + c) / ufl.sqrt((u[0] + c) ** 2 + s.slip_eps ** 2)
-                F += ((1.0 - no_slip) * mu_b * rf.p_plus * slide * v[0]
-                      * self.ds(self.tags["bed"]))
+                tau_bed = tau_bed + (1.0 - no_slip) * mu_b * rf.p_plus * slide
+            F += tau_bed * v[0] * self.ds(self.tags["bed"])
+            # the bed's shear on the flow, as the weak form has it (`stress_columns`)
+            self._tau_bed = tau_bed
         if self.layer:
             p_end = (1.0 - self.r) * math.cos(self.theta) * heaviside_integral(1.0 - x[1], self.w)
             F += p_end * ufl.inner(n, v) * self.ds(self.tags["in_grain"])
@@ -1301,6 +1303,57 @@ class TwoPhaseFront:
             P = self.probe(self.psi).reshape(nx, nzg)
             out.update(h_flow=h, h=(P * w).sum(axis=1), q=(P * ux * w).sum(axis=1))
         return out
+
+    def stress_columns(self) -> dict:
+        """The depth integrals of the exact momentum balance that the Saint-Venant reading
+        approximates, per column over the whole height (grains and light fluid: the mixture's
+        momentum equation integrated from the bed to the top has no interface terms; units
+        ρ_b g h∞², as `front.TravellingFront.stress_columns`): S = ∫ (p - 2η ∂u/∂x) dz (-∫σ_xx),
+        its hydrostatic value w cos θ h²/2 (h = ∫ H(φ) dz the grains' depth; p is relative to the
+        light fluid's hydrostatic state, so the grains weigh w = 1 - r), the momentum's fluxes
+        m1 = ∫ ρ u dz and m2 = ∫ ρ u² dz (lab frame), the convective term as the solver has it,
+        A = ∫ ρ u·∇u_x dz (front frame), and at the bed (z = 0⁺) the shear τ_b (the weak
+        form's bed traction: the no-slip penalty and the Coulomb zone; η (∂u/∂z + ∂w/∂x) where
+        the bed has no such term), p and I (collective). Steady in the front's frame, with the
+        top traction-free:
+
+            A + S' = w h sin θ - τ_b,
+
+        so τ_b/(w h cos θ) = tan θ - (A + S')/(w h cos θ), which the Saint-Venant reading
+        (`travelling.front_rheometry`) approximates with A = (α h c²)' - c² h' and
+        S = cos θ h²/2. A = m2' - c m1' only where ρ is carried by the flow: the flow's crossing
+        of the diffuse contour (docs/front.md) adds ∫ u_x u·∇ρ dz."""
+        if not hasattr(self, "_stress_expr"):
+            u, p = ufl.split(self.U)
+            self._Vd = compat.discontinuous_space(self.msh, 2)
+            rho = self.r + (1.0 - self.r) * self.H
+            # the bed's shear: the weak form's (penalty and Coulomb zone) where it has one, else
+            # the flow's own at z = 0⁺
+            tau = getattr(self, "_tau_bed", None)
+            tau = self.eta * (u[0].dx(1) + u[1].dx(0)) if tau is None else tau
+            self._stress_expr = [compat.expression(e, self._Vd) for e in (
+                p - 2.0 * self.eta * u[0].dx(0), rho * (u[0] * u[0].dx(0) + u[1] * u[0].dx(1)),
+                tau, p, self.rf.I)]
+            zb = 1e-9 * float(self.zs[-1])
+            self._bed_probe = Probe(self.msh, np.array([[x, zb] for x in self.col_x]))
+        vals = []
+        for e in self._stress_expr:
+            f = fem.Function(self._Vd)
+            f.interpolate(e)
+            vals.append(f)
+        nx, nzg = len(self.col_x), len(self.col_z)
+        r = float(self.s.rho_ratio)
+        Hs = heaviside_np(self.probe(self.phi), self.s.ls_width / self.s.nz).reshape(nx, nzg)
+        rho = r + (1.0 - r) * Hs
+        ul = self.probe(self.U.sub(0).collapse())[:, 0].reshape(nx, nzg) + self.c
+        w = self.col_w[None, :]
+        h = (Hs * w).sum(axis=1)
+        S = (self.probe(vals[0]).reshape(nx, nzg) * w).sum(axis=1)
+        A = (self.probe(vals[1]).reshape(nx, nzg) * w).sum(axis=1)
+        bed = [np.asarray(self._bed_probe(f)).reshape(nx) for f in vals[2:]]
+        return {"h_grains": h, "S": S, "S_hydrostatic": 0.5 * (1.0 - r) * math.cos(self.theta) * h**2,
+                "A": A, "m1": (rho * ul * w).sum(axis=1), "m2": (rho * ul * ul * w).sum(axis=1),
+                "tau_b": bed[0], "p_bed": bed[1], "I_bed": bed[2], "weight": 1.0 - r, "c": self.c}
 
     # ------------------------------------------------------------ output
     def grain_fraction_field(self):

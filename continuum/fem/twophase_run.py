@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import signal
 import sys
@@ -415,6 +416,8 @@ def main(argv=None) -> int:
                          t=tp.t * case.scales["time"], comm=comm)
     col = tp.columns()
     wet = col["h"] > 0.01
+    # the depth-integrated stresses and the bed's (case 3's balance; collective)
+    stress = tp.stress_columns()
     # lab-frame u(z) and ψ(z) over the whole height at columns along the front (profiles.csv)
     from continuum.physics.travelling import _crossing
     from continuum.physics.twophase import profile_stations
@@ -521,7 +524,7 @@ def main(argv=None) -> int:
                 f.write(",".join(f"{v:.8g}" for v in r) + "\n")
         suffix = state_suffix(summary)
         _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, suffix)
-        summary["comparison"] = compare(a.out, case, suffix)
+        summary["comparison"] = compare(a.out, case, suffix, stress=stress)
         with open(os.path.join(a.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=1, default=float)
         pictures(a.out, a.pictures)
@@ -764,19 +767,28 @@ def seed_comparisons(x, H, al, case: FrontCase) -> dict:
     return res
 
 
-def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95)) -> dict:
+def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict | None = None) -> dict:
     """Case 3 on a dry-bed front: the friction read off the front's shape H(ξ/h∞) with α = 1,
     5/4 and the front's own α(ξ) (`travelling.front_rheometry` with q = 0, the dry bed's
     front-frame flux, and c = ū of the uniform flow), against the law the simulation imposed,
     μ(Ī), over band[0] < H < band[1]. Returns, for each α, the RMS and largest |μ_read − μ(Ī)|,
-    the mean signed error, the range of Ī, and the points (I, μ_read) for the figure."""
+    the mean signed error, the range of Ī, and the points (I, μ_read) for the figure.
+    ``stress`` (`TwoPhaseFront.stress_columns`, on the same columns as x): where the reading
+    with the local α goes wrong, from the exact depth-integrated balance
+    A + S' = w h sin θ − τ_b (`TwoPhaseFront.stress_columns`; its residual reported):
+    μ_read − μ(Ī) = [A − (α h c²)' + c² h']/(w h cos θ) [the reading's inertia]
+    + (S − S_hydrostatic)'/(w h cos θ) [the normal stress the depth average drops]
+    + (τ_b/(w h cos θ) − μ(I_bed)) [the bed pressure's departure from hydrostatic]
+    + (μ(I_bed) − μ(Ī)) [the Bagnold closure of the basal friction] − the balance's residual
+    (reported with that sign, as `residual`)."""
     from continuum.physics.bagnold import mean_velocity
     from continuum.physics.travelling import front_rheometry
     x, H, al = (np.asarray(v, dtype=float) for v in (x, H, al))
     o = np.argsort(x)
-    x, H, al = x[o], H[o], al[o]
-    keep = np.isfinite(H) & (H > 0.0)
-    x, H, al = x[keep], H[keep], al[keep]
+    keep = np.isfinite(H[o]) & (H[o] > 0.0)
+    x, H, al = x[o][keep], H[o][keep], al[o][keep]
+    st = None if stress is None else {k: (np.asarray(v, dtype=float)[o][keep] if np.ndim(v) else v)
+                                      for k, v in stress.items()}
     c = mean_velocity(1.0, case.theta, case.d / case.h, case.rheo, case.phi, g=1.0)
     inner = (H[1:-1] > band[0]) & (H[1:-1] < band[1])
     res = {"band": list(band), "c_nondim": float(c)}
@@ -791,6 +803,37 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95)) -> dict:
                      "max_mu_error": float(np.max(np.abs(err))), "mean_mu_error": float(np.mean(err)),
                      "I_range": [float(I[b].min()), float(I[b].max())], "n": int(b.sum()),
                      "I": I[b].tolist(), "mu": mu[b].tolist()}
+    if st is not None and "I" in res["alpha_local"]:
+        I, mu = front_rheometry(x, H, al, 0.0, c, case.theta, case.d / case.h, case.phi)
+        ct, sn = math.cos(case.theta) * st["weight"], math.sin(case.theta) * st["weight"]
+        hg, cf = st["h_grains"], st["c"]
+        g = lambda f: np.gradient(f, x)          # noqa: E731  (as front_rheometry's)
+        inert_read = g(al * H * c * c) - c * c * g(H)
+        inert = st["A"]
+        normal = g(st["S"] - st["S_hydrostatic"])
+        resid = (inert + g(st["S"]) - sn * hg + st["tau_b"]) / (ct * hg)
+        # the convective term against its conservative form: the flow's crossing of ρ's contour
+        crossing = (inert - g(st["m2"]) + cf * g(st["m1"])) / (ct * hg)
+        inn = slice(1, -1)
+        mu_tb = (st["tau_b"] / (H * ct))[inn]
+        mu_bed = case.rheo.mu(np.maximum(st["I_bed"][inn], 0.0))
+        mu_bar = case.rheo.mu(I)
+        # signed so that the first five add up to μ_read − μ(Ī) (to h ≈ h_grains and w ≈ 1):
+        # μ_read = τ_b/(w h cos θ) + [A − (α h c²)' + c² h']/(w h cos θ) + (S − S_hydrostatic)'/(w h cos θ)
+        #          − residual
+        parts = {"inertia": ((inert - inert_read) / (H * ct))[inn], "normal_stress": (normal / (H * ct))[inn],
+                 "bed_pressure": mu_tb - mu_bed, "bagnold_closure": mu_bed - mu_bar,
+                 "residual": -resid[inn], "convective_minus_conservative": crossing[inn]}
+        res["balance"] = {}
+        for name, sel in (("band", inner), ("H_gt_0.5", H[inn] > 0.5),
+                          ("toe", (H[inn] > band[0]) & (H[inn] < 0.3))):
+            b = sel & np.all([np.isfinite(v) for v in parts.values()], axis=0)
+            if b.any():
+                parts["total"] = mu - mu_bar
+                res["balance"][name] = {f"{m}_{k}": float(f(v[b])) for k, v in parts.items()
+                                        for m, f in (("rms", lambda a: np.sqrt(np.mean(a ** 2))),
+                                                     ("mean", np.mean))}
+                res["balance"][name]["columns"] = int(b.sum())
     return res
 
 
@@ -953,7 +996,7 @@ def state_suffix(summary: dict) -> str:
     return " (transient, not a steady state)"
 
 
-def compare(out, case: FrontCase, suffix: str) -> dict:
+def compare(out, case: FrontCase, suffix: str, stress: dict | None = None) -> dict:
     """H(ξ/h∞) and α(ξ) of front_profile.csv against the seed's fronts (α = 1, 5/4) at the
     simulated Fr, aligned at H = 1/2: RMS over 0.1 < H < 0.95 and the 0.2-0.8 front lengths
     (`travelling.compare_with_theory`); writes front_comparison.png. ``suffix``: the end
@@ -961,10 +1004,11 @@ def compare(out, case: FrontCase, suffix: str) -> dict:
     data = np.genfromtxt(os.path.join(out, "front_profile.csv"), delimiter=",", names=True)
     x, H, al = data["xi"] / case.h, data["h"] / case.h, data["alpha"]
     label = "two-phase μ(I)" + suffix
-    return comparison_figure(os.path.join(out, "front_comparison.png"), x, H, al, case, label)
+    return comparison_figure(os.path.join(out, "front_comparison.png"), x, H, al, case, label,
+                             stress=stress)
 
 
-def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None) -> dict:
+def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None, stress=None) -> dict:
     """The figure of `compare` (and of `--average`, with the band H ± its standard deviation
     over the snapshots) and the comparisons it shows."""
     import matplotlib
@@ -990,7 +1034,7 @@ def comparison_figure(path, x, H, al, case: FrontCase, label: str, H_std=None) -
                  label=f"depth-averaged, α = {alpha:g}")
     res["tabulated"] = seed_comparisons(x, H, al, case)
     # case 3: the friction read off this front with each α (a figure beside this one)
-    rheo = front_rheometry_of(x, H, al, case)
+    rheo = front_rheometry_of(x, H, al, case, stress=stress)
     # front_comparison.png -> front_rheometry.png, average_comparison.png -> average_rheometry.png
     rpath = os.path.join(os.path.dirname(path), os.path.basename(path).replace("comparison", "rheometry"))
     rheometry_figure(rpath if rpath != path else path + ".rheometry.png", rheo, case, label)
