@@ -931,6 +931,9 @@ def test_twophase_run_writes_fields_profiles_local_numbers_and_progress(simulate
     assert abs(u[0]) < 1e-3 * c                              # the no-slip bed
     zh, uh = pr["z_5"] / h, pr["u_5"] / U                    # the head: not the uniform flow
     assert np.abs(uh - ub)[zh <= 0.3].max() > 0.1 * ub.max()
+    # their figures, and α, Ī, Fr along ξ (matplotlib)
+    for name in ("front_profiles.png", "front_alpha.png", "front_rheometry.png"):
+        assert (out / name).stat().st_size > 10000, name
 
     # the picture: the front coloured by the grains' I, the light fluid grey, streamlines
     if g is None:

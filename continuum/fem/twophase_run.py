@@ -23,7 +23,8 @@ with `eta_s`, the wall time left), h(ξ), α(ξ), the column's Ī and local Fr (
 lab-frame u(z) at stations (profiles.csv), the fields for ParaView (fields.xdmf, fields.pvd:
 u, p, ψ, I, η; written first, so a failed run keeps them) and their pictures (`continuum
 inspect`: front_I_streamlines.png; `--no-pictures` skips them), the comparison with the seed's
-fronts (front_comparison.png) and the front rheometry (front_rheometry.png: case 3), u·n/c
+fronts (front_comparison.png), α, Ī and Fr along ξ (front_alpha.png), u(z) at the stations
+(front_profiles.png), the front rheometry (front_rheometry.png: case 3), u·n/c
 along the interface's contour, n out of the grains (contour_un.csv), the
 flow's cell-mean divergence (summary.json's ``divergence``: `TwoPhaseFront.cell_divergence`)
 and summary.json with the steady-state criteria of the
@@ -524,6 +525,7 @@ def main(argv=None) -> int:
                 f.write(",".join(f"{v:.8g}" for v in r) + "\n")
         suffix = state_suffix(summary)
         _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, suffix)
+        profile_figures(a.out, col, prof, stations, case, suffix)
         summary["comparison"] = compare(a.out, case, suffix, stress=stress)
         with open(os.path.join(a.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=1, default=float)
@@ -765,6 +767,49 @@ def seed_comparisons(x, H, al, case: FrontCase) -> dict:
     except Exception as e:  # noqa: BLE001
         res["alpha_measured"] = {"error": str(e)}
     return res
+
+
+def profile_figures(out, col: dict, prof: dict, stations: list, case: FrontCase, suffix: str = "") -> None:
+    """front_alpha.png (α, the column's Ī and local Fr along ξ, `TwoPhaseFront.columns`) and
+    front_profiles.png (lab-frame u(z)/ū against z/h at `physics.twophase.profile_stations`,
+    h = ∫ψ dz and ū = ∫ψ u dz / h of the station's samples, with Bagnold's 5/3 (1 − (1 − ζ)^{3/2})),
+    as the moving layer's (`front.write_front_figures`)."""
+    from continuum.io import plots
+    from continuum.physics.travelling import align_at_half
+    x = align_at_half(col["xi"], col["h"])
+    wet = (col["h"] > 0.02) & (x > -40)
+    fig, axs = plots.new_figure(3, (12, 3.4))
+    for ax, key, lab in zip(axs[0], ("alpha", "I_mean", "froude_local"),
+                            ("α = h∫u²/(∫u)²", "column mean Ī", "local Fr = ū/√(g h cos θ)")):
+        ax.plot(x[wet], col[key][wet], "k.-", ms=2)
+        if key == "alpha":
+            ax.axhline(1.25, color="C1", lw=0.8, label="Bagnold 5/4")
+            ax.legend(fontsize=7)
+        if key == "I_mean":
+            ax.set_yscale("log")          # Ī ∝ h^(-3/2): from 0.15 in the body to 10-100 at the tip
+        ax.set_xlabel("ξ / h∞ (H = 1/2 at 0)")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axs[0][1].set_title(f"two-phase front, Fr = {case.froude_number:.2f}{suffix}", fontsize=9)
+    plots.save(fig, os.path.join(out, "front_alpha.png"))
+    fig, axs = plots.new_figure()
+    ax = axs[0][0]
+    for (name, i), (z, u, ps) in zip(stations, prof.values()):
+        dz = np.diff(z)
+        h = float(np.sum(0.5 * (ps[1:] + ps[:-1]) * dz))
+        if h < 0.02:
+            continue
+        ubar = float(np.sum(0.5 * (ps[1:] * u[1:] + ps[:-1] * u[:-1]) * dz)) / h
+        g = ps > 0.5
+        ax.plot(u[g] / ubar, z[g] / h, label=f"{name}: ξ = {col['xi'][i]:.1f} h∞, H = {h:.2f}, "
+                                            f"α = {col['alpha'][i]:.2f}")
+    zz = np.linspace(0, 1, 50)
+    ax.plot((5 / 3) * (1 - (1 - zz) ** 1.5), zz, "k--", lw=0.8, label="Bagnold")
+    ax.set_xlabel("u / ū (lab frame)")
+    ax.set_ylabel("z / h (grains, ψ > 1/2)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6)
+    plots.save(fig, os.path.join(out, "front_profiles.png"))
 
 
 def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict | None = None) -> dict:
