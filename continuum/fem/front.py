@@ -812,13 +812,7 @@ def write_front_figures(out, case: FrontCase, cols: dict, curves: list, prof: di
     for x0, (z, u) in prof.items():
         hz = z[-1]
         ax.plot(u / np.mean(u), z / hz, label=f"xi = {x0:.2f} h_inf, h = {hz:.2f}")
-    zz = np.linspace(0, 1, 50)
-    ax.plot((5 / 3) * (1 - (1 - zz) ** 1.5), zz, "k--", lw=0.8, label="Bagnold")
-    ax.set_xlabel("u / u_mean (lab frame)")
-    ax.set_ylabel("z / h")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    paths.append(plots.save(fig, str(out / "front_profiles.png")))
+    paths.append(plots.finish_profiles(ax, str(out / "front_profiles.png")))
     return paths
 
 

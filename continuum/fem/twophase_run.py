@@ -803,13 +803,7 @@ def profile_figures(out, col: dict, prof: dict, stations: list, case: FrontCase,
         g = ps > 0.5
         ax.plot(u[g] / ubar, z[g] / h, label=f"{name}: ξ = {col['xi'][i]:.1f} h∞, H = {h:.2f}, "
                                             f"α = {col['alpha'][i]:.2f}")
-    zz = np.linspace(0, 1, 50)
-    ax.plot((5 / 3) * (1 - (1 - zz) ** 1.5), zz, "k--", lw=0.8, label="Bagnold")
-    ax.set_xlabel("u / ū (lab frame)")
-    ax.set_ylabel("z / h (grains, ψ > 1/2)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=6)
-    plots.save(fig, os.path.join(out, "front_profiles.png"))
+    plots.finish_profiles(ax, os.path.join(out, "front_profiles.png"), "z / h (grains, ψ > 1/2)", 6)
 
 
 def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict | None = None) -> dict:

@@ -41,3 +41,17 @@ def new_figure(ncols=1, size=(6.4, 3.6)):
 def save(fig, path):
     _save(fig, path)
     return path
+
+
+def finish_profiles(ax, path, ylabel="z / h", fontsize=7):
+    """The depth profiles' figure (front_profiles.png): Bagnold's u/ū = (5/3)(1 − (1 − ζ)^{3/2})
+    for reference, labels, legend, saved."""
+    import numpy as np
+    zz = np.linspace(0, 1, 50)
+    ax.plot((5 / 3) * (1 - (1 - zz) ** 1.5), zz, "k--", lw=0.8, label="Bagnold")
+    ax.set_xlabel("u / u_mean (lab frame)")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=fontsize)
+    return save(ax.figure, path)
+
