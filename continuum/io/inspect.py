@@ -127,7 +127,8 @@ def render(grid, out_dir, window=(1600, 600)) -> list[Path]:
             pl.camera.tight(padding=0.12, view="xy")
         except (AttributeError, TypeError):  # older pyvista
             pl.reset_camera()
-        pl.add_text(field, font_size=10)
+        pl.add_text(field + (" of the grains (psi > 1/2; colours saturate at its 95th percentile)"
+                             if field == "I" and "psi" in names else ""), font_size=10)
         path = out_dir / fname
         pl.screenshot(str(path))
         pl.close()
@@ -222,8 +223,9 @@ def render_front(grid, out_dir, c: float, h_inf: float, xi_half: float, window=(
         pl.camera.tight(padding=0.05, view="xy")
     except (AttributeError, TypeError):
         pl.reset_camera()
-    pl.add_text(f"I{' of the grains (psi > 1/2)' if grains else ''}, streamlines of u - c; "
-                f"heights x{stretch:g}", font_size=10)
+    # (the colours saturate at the grains' 95th percentile of I: said, not hidden)
+    pl.add_text(f"I{' of the grains (psi > 1/2; colours saturate at its 95th percentile)' if grains else ''}"
+                f", streamlines of u - c; heights x{stretch:g}", font_size=10)
     path = Path(out_dir) / "front_I_streamlines.png"
     pl.screenshot(str(path))
     pl.close()
