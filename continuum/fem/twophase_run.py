@@ -843,7 +843,7 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
                      "I_range": [float(I[b].min()), float(I[b].max())], "n": int(b.sum()),
                      "I": I[b].tolist(), "mu": mu[b].tolist()}
     if st is not None and "I" in res["alpha_local"]:
-        I, mu = front_rheometry(x, H, al, 0.0, c, case.theta, case.d / case.h, case.phi)
+        # (I, mu): the loop's last reading, the local α's
         ct, sn = math.cos(case.theta) * st["weight"], math.sin(case.theta) * st["weight"]
         hg, cf = st["h_grains"], st["c"]
         g = lambda f: np.gradient(f, x)          # noqa: E731  (as front_rheometry's)
