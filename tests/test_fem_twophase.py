@@ -171,6 +171,40 @@ def test_slip_zone_coulomb_sliding_is_exact_on_a_flat_layer(serial_layer, tmp_pa
     _assert_flat_balance(b["balance"])      # τ_b: the weak form's Coulomb traction μ_b p₊ s
 
 
+def test_stress_columns_time_term_closes_an_accelerating_layer():
+    # a flat layer slowed to half its speed (lab frame) and let go: nothing varies along ξ, so
+    # the column balance is T = w h sin θ − τ_b, the time term `stress_columns(dt=...)` adds
+    # for transient states and time means. With backward-Euler steps T is the solver's own
+    # ρ ∂u/∂t, and the balance closes to τ_b's accuracy (1.3e-4 of the weight measured, as
+    # the steady layer's 1.5e-4), while T is 8% of the weight: without it the residual is
+    # all of that. (Under the runs' BDF2 the backward difference is off by 2.6-5e-4 of the
+    # weight at dt = 0.01-0.05: measured, the run's O(dt).)
+    case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_down=4.0, dx_front=0.5, nz=10, bed_refine=1,
+                                              rho_ratio=1e-3), layer=True)
+    tp.initial_layer()
+    u = tp.U.sub(0).collapse()
+    u.x.array[0::2] = 0.5 * (u.x.array[0::2] + tp.c) - tp.c
+    tp.U.sub(0).interpolate(u)
+    tp.U.x.scatter_forward()
+    for g in (tp.U_n, tp.U_nm1):
+        g.x.array[:] = tp.U.x.array
+    dt = 0.02
+    for _ in range(3):
+        tp.k.set_step(dt, None, "be")
+        tp.solver.solve()
+        tp.U_nm1.x.array[:] = tp.U_n.x.array
+        tp.U_n.x.array[:] = tp.U.x.array
+    st = tp.stress_columns(dt=dt)
+    k = slice(2, -2)                  # away from the layer's ends
+    weight = st["weight"] * math.sin(tp.theta) * st["h_grains"]
+    lhs = st["T"] + st["A"] + np.gradient(st["S"], tp.col_x)
+    rhs = weight - st["tau_b"]
+    assert np.all(st["T"][k] > 0.07 * weight[k])
+    assert np.abs(lhs - rhs)[k].max() < 3e-4 * weight[k].max()
+    assert "T" not in tp.stress_columns()
+
+
 @pytest.fixture(scope="module")
 def layer():
     case = FrontCase(froude=2.0, eps_gamma=1e-3, delta_p=1e-3)
@@ -515,6 +549,7 @@ def test_validation_average_of_a_run(tmp_path):
     assert p.returncode == 0, p.stderr[-2000:]
     r = json.loads((tmp_path / "average.json").read_text())
     assert r["times"] == [40.0, 60.0]
+    assert r["balance_snapshots"] == 0        # no transient_stress.csv: no balance
     assert (tmp_path / "average_comparison.png").stat().st_size > 10_000
     assert r["aligned_at_half"] and abs(r["drift"]) < 1e-12
     # a wave of 12 columns is not the grid-scale mode: no warning
@@ -576,6 +611,20 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         assert np.allclose(np.unique(te["t"]), [0.45])
         r = compare_transients(a, e, last=True)
         assert len(r) == 1 and r[0]["t_b"] == pytest.approx(0.45) and r[0]["max_dH"] > 0
+        # case 3's balance on the time mean (--average): transient_stress.csv has the time term
+        # T = ∫ρ ∂u/∂t at each snapshot, and with it the mean of this start-up transient closes
+        # where H > 0.5 to 0.0034 (measured; the backward difference's O(dt) against the
+        # solver's BDF2), against a reading that is off by 0.083 there; without T the single
+        # snapshot at t = 0.6 leaves 0.04-0.17 per column (measured)
+        p = subprocess.run([sys.executable, script, "--average", str(a), "0.3"], env=ENV,
+                           capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0, p.stderr[-2000:]
+        av = json.loads((a / "average.json").read_text())
+        assert av["balance_snapshots"] == 3
+        body = av["rheometry"]["balance"]["H_gt_0.5"]
+        assert body["rms_residual"] < 0.005 and body["rms_total"] > 0.05
+        st = np.genfromtxt(a / "transient_stress.csv", delimiter=",", names=True)
+        assert np.allclose(np.unique(st["t"]), [0.3, 0.45, 0.6])
         p = run([], "--t-end", "0.6", "--start-from", str(b), "--out", str(c), "--nz", "10", check=False)
         lines = [ln for ln in p.stderr.strip().splitlines() if "front_twophase" in ln]
         assert p.returncode == 2 and "Traceback" not in p.stderr
@@ -588,7 +637,8 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
     else:
         run([], "--t-end", "0.6", "--resume", str(b))
     tol = 0.0 if ranks == 1 else 1e-6
-    for name in ("front_profile.csv", "transient_profiles.csv"):
+    # transient_stress.csv (case 3's balance at each snapshot) is carried by the checkpoint too
+    for name in ("front_profile.csv", "transient_profiles.csv", "transient_stress.csv"):
         x = np.genfromtxt(a / name, delimiter=",", skip_header=1)
         y = np.genfromtxt(b / name, delimiter=",", skip_header=1)
         assert x.shape == y.shape, name

@@ -341,3 +341,20 @@ def test_wedge_flow_is_divergence_free_with_the_bed_and_the_surface_streamlines(
     # the contact point is a stagnation point; ahead the air moves at 2 U z along the dry bed
     assert np.hypot(*wedge_flow(np.array([xc]), np.array([0.0]), a, xc, U)) == 0.0
     assert wedge_height(np.array([xc + 0.5]), a, xc)[0] == 0.0
+
+
+def test_aligned_mean_shifts_each_snapshot_by_its_crossing():
+    # two snapshots of f(ξ) = ξ² on the same columns, the second's H = 1/2 crossing 0.5 further
+    # on: aligned, the second contributes f(ξ + 0.5), and the mean is exact where the shifted
+    # columns overlap (linear interpolation of a quadratic: exact at the columns for a shift of
+    # whole columns); at the ends the end values are extended
+    from continuum.physics.twophase import aligned_mean
+    xi = np.arange(-5.0, 5.01, 0.5)
+    t = np.repeat([1.0, 2.0], xi.size)
+    x2 = np.tile(xi, 2)
+    f = np.concatenate([xi ** 2, (xi - 0.5) ** 2])
+    m = aligned_mean(t, x2, f, [1.0, 2.0], [0.0, 0.5])
+    assert np.allclose(m[:-1], xi[:-1] ** 2, atol=1e-14)
+    assert m[-1] == pytest.approx(0.5 * (25.0 + 4.5 ** 2))
+    with pytest.raises(ValueError, match="one crossing per time"):
+        aligned_mean(t, x2, f, [1.0, 2.0], [0.0])

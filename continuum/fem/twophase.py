@@ -1304,7 +1304,7 @@ class TwoPhaseFront:
             out.update(h_flow=h, h=(P * w).sum(axis=1), q=(P * ux * w).sum(axis=1))
         return out
 
-    def stress_columns(self) -> dict:
+    def stress_columns(self, dt: float | None = None) -> dict:
         """The depth integrals of the exact momentum balance that the Saint-Venant reading
         approximates, per column over the whole height (grains and light fluid: the mixture's
         momentum equation integrated from the bed to the top has no interface terms; units
@@ -1322,7 +1322,13 @@ class TwoPhaseFront:
         so τ_b/(w h cos θ) = tan θ - (A + S')/(w h cos θ), which the Saint-Venant reading
         (`travelling.front_rheometry`) approximates with A = (α h c²)' - c² h' and
         S = cos θ h²/2. A = m2' - c m1' only where ρ is carried by the flow: the flow's crossing
-        of the diffuse contour (docs/front.md) adds ∫ u_x u·∇ρ dz."""
+        of the diffuse contour (docs/front.md) adds ∫ u_x u·∇ρ dz.
+
+        ``dt`` (the last accepted step, called after `accept`): also the time term
+        T = ∫ ρ ∂u/∂t dz by the step's backward difference (U_n − U_nm1)/dt, so that on a
+        transient state T + A + S' = w h sin θ − τ_b (to the step's O(dt) against the solver's
+        BDF2), and its time mean over the snapshots of a front that is steady only on average
+        closes too."""
         if not hasattr(self, "_stress_expr"):
             u, p = ufl.split(self.U)
             self._Vd = compat.discontinuous_space(self.msh, 2)
@@ -1351,9 +1357,13 @@ class TwoPhaseFront:
         S = (self.probe(vals[0]).reshape(nx, nzg) * w).sum(axis=1)
         A = (self.probe(vals[1]).reshape(nx, nzg) * w).sum(axis=1)
         bed = [np.asarray(self._bed_probe(f)).reshape(nx) for f in vals[2:]]
-        return {"h_grains": h, "S": S, "S_hydrostatic": 0.5 * (1.0 - r) * math.cos(self.theta) * h**2,
-                "A": A, "m1": (rho * ul * w).sum(axis=1), "m2": (rho * ul * ul * w).sum(axis=1),
-                "tau_b": bed[0], "p_bed": bed[1], "I_bed": bed[2], "weight": 1.0 - r, "c": self.c}
+        out = {"h_grains": h, "S": S, "S_hydrostatic": 0.5 * (1.0 - r) * math.cos(self.theta) * h**2,
+               "A": A, "m1": (rho * ul * w).sum(axis=1), "m2": (rho * ul * ul * w).sum(axis=1),
+               "tau_b": bed[0], "p_bed": bed[1], "I_bed": bed[2], "weight": 1.0 - r, "c": self.c}
+        if dt is not None:
+            u_old = self.probe(self.U_nm1.sub(0).collapse())[:, 0].reshape(nx, nzg) + self.c
+            out["T"] = (rho * (ul - u_old) * w).sum(axis=1) / float(dt)
+        return out
 
     # ------------------------------------------------------------ output
     def grain_fraction_field(self):

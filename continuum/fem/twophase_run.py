@@ -295,7 +295,7 @@ def main(argv=None) -> int:
     xg = np.linspace(-20.0, a.length_down, 8 * int(a.length_down + 20) + 1)
     zg = np.linspace(0.0, s.height, 61)
     P = Probe(tp.msh, np.array([[x, z] for z in zg for x in xg]))
-    snaps, hist, profiles = [], [], []
+    snaps, hist, profiles, stress_rows = [], [], [], []
     times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
     dt_nom, dt_prev, n, t0 = 0.005, None, 0, time.perf_counter()
     failure, halvings, burst_snapped = None, 0, False
@@ -306,6 +306,7 @@ def main(argv=None) -> int:
         n, dt_nom, dt_prev, halvings = L["n"], L["dt_nom"], L["dt_prev"], L["halvings"]
         burst_snapped, hist = L["burst_snapped"], L["hist"]
         profiles = [tuple(r) for r in L["profiles"]]
+        stress_rows = [tuple(r) for r in L.get("stress", [])]   # older checkpoints: none
         t0 -= L["wall"]
         times = [t for t in times if t > tp.t + 1e-9]
         if os.path.isfile(os.path.join(a.resume, "snapshots.npz")):
@@ -322,16 +323,19 @@ def main(argv=None) -> int:
             how = (f", remapped (grain volume {tp.remap_volume_change:+.2e} relative)" if a.remap else "")
             print(f"started from {a.start_from} at t = {tp.t:.4g}, step {n}{how}", flush=True)
 
-    def snapshot():
+    def snapshot(dt_last):
         uu = P(tp.U.sub(0).collapse())
         ph = P(tp.phi)
         snaps.append((tp.t, uu.reshape(len(zg), len(xg), 2), ph.reshape(len(zg), len(xg))))
         cs = tp.columns()    # for convergence checks of the transient at fixed t
         profiles.extend((tp.t, x, h, al) for x, h, al in zip(cs["xi"], cs["h"], cs["alpha"]))
+        # case 3's balance at each snapshot, for its time mean (`--average`; collective)
+        st = tp.stress_columns(dt=dt_last)
+        stress_rows.extend(zip([tp.t] * len(cs["xi"]), cs["xi"], *(st[k] for k in STRESS_KEYS)))
 
     def checkpoint():
         loop = {"n": n, "dt_nom": dt_nom, "dt_prev": dt_prev, "halvings": halvings,
-                "burst_snapped": burst_snapped, "hist": hist, "profiles": profiles,
+                "burst_snapped": burst_snapped, "hist": hist, "profiles": profiles, "stress": stress_rows,
                 "wall": time.perf_counter() - t0}
         if rank0 and snaps:
             np.savez(os.path.join(a.out, "snapshots.tmp.npz"), t=np.array([q[0] for q in snaps]),
@@ -402,7 +406,7 @@ def main(argv=None) -> int:
         if burst or failure or last_step or (times and tp.t >= times[0] - 1e-9):
             if times and tp.t >= times[0] - 1e-9 and not (burst or failure):
                 times.pop(0)
-            snapshot()
+            snapshot(dt_prev)
         if failure:
             break
         if a.checkpoint_every and n % a.checkpoint_every == 0:
@@ -418,7 +422,7 @@ def main(argv=None) -> int:
     col = tp.columns()
     wet = col["h"] > 0.01
     # the depth-integrated stresses and the bed's (case 3's balance; collective)
-    stress = tp.stress_columns()
+    stress = tp.stress_columns(dt=dt_prev)    # dt_prev: the last accepted step (None: none)
     # lab-frame u(z) and ψ(z) over the whole height at columns along the front (profiles.csv)
     from continuum.physics.travelling import _crossing
     from continuum.physics.twophase import profile_stations
@@ -505,6 +509,11 @@ def main(argv=None) -> int:
             f.write("t,xi,h,alpha\n")     # nondimensional (h_inf, sqrt(g h_inf))
             for r in profiles:
                 f.write(",".join(f"{v:.8g}" for v in r) + "\n")
+        if stress_rows:
+            with open(os.path.join(a.out, "transient_stress.csv"), "w") as f:
+                f.write(",".join(("t", "xi") + STRESS_KEYS) + "\n")    # units ρ_b g h∞²
+                for r in stress_rows:
+                    f.write(",".join(f"{v:.10g}" for v in r) + "\n")
         with open(os.path.join(a.out, "front_profile.csv"), "w") as f:
             # xi, h in m; alpha, the column's mean inertial number and local Froude number
             # (`TwoPhaseFront.columns`) dimensionless; q front-frame, in h_inf sqrt(g h_inf)
@@ -561,6 +570,10 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
                "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
                "cls_band", *PHYSICS)
+# the columns of transient_stress.csv after t and ξ: `TwoPhaseFront.stress_columns` at each
+# snapshot, with the time term T (units ρ_b g h∞²; I_bed dimensionless), for case 3's balance on
+# the time-mean front (`average_front`)
+STRESS_KEYS = ("h_grains", "S", "S_hydrostatic", "A", "T", "m1", "m2", "tau_b", "p_bed", "I_bed")
 # the values of settings added later, in checkpoints written before them
 OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False,
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
@@ -814,7 +827,8 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
     the mean signed error, the range of Ī, and the points (I, μ_read) for the figure.
     ``stress`` (`TwoPhaseFront.stress_columns`, on the same columns as x): where the reading
     with the local α goes wrong, from the exact depth-integrated balance
-    A + S' = w h sin θ − τ_b (`TwoPhaseFront.stress_columns`; its residual reported):
+    A + S' = w h sin θ − τ_b (`TwoPhaseFront.stress_columns`; its residual reported; with the
+    time term T where ``stress`` has it, a transient state's or a time mean's, A is T + A):
     μ_read − μ(Ī) = [A − (α h c²)' + c² h']/(w h cos θ) [the reading's inertia]
     + (S − S_hydrostatic)'/(w h cos θ) [the normal stress the depth average drops]
     + (τ_b/(w h cos θ) − μ(I_bed)) [the bed pressure's departure from hydrostatic]
@@ -848,7 +862,7 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
         hg, cf = st["h_grains"], st["c"]
         g = lambda f: np.gradient(f, x)          # noqa: E731  (as front_rheometry's)
         inert_read = g(al * H * c * c) - c * c * g(H)
-        inert = st["A"]
+        inert = st["A"] + st.get("T", 0.0)     # T: a transient state's ρ ∂u/∂t, or its mean
         normal = g(st["S"] - st["S_hydrostatic"])
         resid = (inert + g(st["S"]) - sn * hg + st["tau_b"]) / (ct * hg)
         # the convective term against its conservative form: the flow's crossing of ρ's contour
@@ -928,8 +942,33 @@ def average_front(out, t_min: float) -> dict:
     label = (f"two-phase μ(I), mean of {times.size} snapshots aligned at H = 1/2, "
              f"t = {times[0]:g}-{times[-1]:g} ({state})")
     x, al = r["xi"], r["alpha_mean"]      # transient_profiles.csv is in units of h_inf
+    stress = mean_stress(out, r, summ)
+    res["balance_snapshots"] = 0 if stress is None else stress.pop("snapshots")
     res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
-                                 al, case, label, r["h_std"]))
+                                 al, case, label, r["h_std"], stress=stress))
+    return res
+
+
+def mean_stress(out, avg: dict, summ: dict) -> dict | None:
+    """The time mean of `TwoPhaseFront.stress_columns` over the snapshots of ``avg``
+    (`physics.twophase.time_average(align=True)`'s result), each snapshot shifted by its own
+    H = 1/2 crossing as the mean front is (`physics.twophase.aligned_mean`): the balance
+    T + A + S' = w h sin θ − τ_b is linear in these, so it holds for the means, the time term's
+    mean included. μ(I_bed) is taken of the mean I_bed (the split's bed-pressure and closure parts
+    share it, so their sum does not depend on that choice). None if the run has no
+    transient_stress.csv (runs before the eighteenth session) or lacks a snapshot of ``avg``."""
+    from continuum.physics.twophase import aligned_mean
+    path = os.path.join(out, "transient_stress.csv")
+    if not os.path.isfile(path):
+        return None
+    d = np.genfromtxt(path, delimiter=",", names=True)
+    have = np.unique(d["t"])
+    if not all(np.isclose(have, t).any() for t in avg["times"]):
+        return None          # a resumed run from an older checkpoint: snapshots without stress
+    res = {k: aligned_mean(d["t"], d["xi"], d[k], avg["times"], avg["xi_half"]) for k in STRESS_KEYS}
+    res["weight"] = 1.0 - float(summ["settings"]["rho_ratio"])
+    res["c"] = float(summ["c_nondim"])
+    res["snapshots"] = int(len(avg["times"]))
     return res
 
 

@@ -343,6 +343,25 @@ def time_average(t, xi, h, alpha, t_min: float, align: bool = False) -> dict:
             "alpha_mean": a_mean, **out}
 
 
+def aligned_mean(t, xi, values, times, x_half) -> np.ndarray:
+    """The mean over the snapshots at ``times`` of a column quantity (rows t, ξ, value, as
+    transient_profiles.csv; every snapshot on the same ξ columns), each snapshot shifted so that
+    its H = 1/2 crossing ``x_half[k]`` is at ξ = 0, on the first snapshot's columns shifted
+    likewise, as `time_average(align=True)` averages H; outside a snapshot's own columns its end
+    values are extended (the domain's ends, far from the front)."""
+    t, xi, values = (np.asarray(a, dtype=float) for a in (t, xi, values))
+    times, x_half = np.asarray(times, dtype=float), np.asarray(x_half, dtype=float)
+    if times.size == 0 or times.size != x_half.size:
+        raise ValueError(f"aligned_mean: {times.size} times and {x_half.size} crossings; "
+                         f"valid range is one crossing per time, at least one")
+    sel = [np.isclose(t, s) for s in times]
+    x = xi[sel[0]]
+    o = np.argsort(x)
+    x = x - x_half[0]
+    rows = [np.interp(x, x[o] + x_half[0] - xh, values[m][o]) for m, xh in zip(sel, x_half)]
+    return np.mean(rows, axis=0)
+
+
 def settling(t, xi, h, h_min: float = 0.1, regions=()) -> list:
     """How fast a run's front still changes, snapshot to snapshot: for each consecutive pair of
     the snapshots (rows t, ξ, h of transient_profiles.csv, every snapshot on the same columns),
