@@ -164,6 +164,16 @@ def test_every_twophase_case_file_is_a_valid_run():
     # the stationary front is the refined one with the interface's width at 0.4 cell
     diff = {k for k in vars(st) if getattr(st, k) != getattr(ref, k)}
     assert diff == {"cls_eps"} and st.cls_eps == 0.4 and ref.cls_eps == 0.5
+    # Fig. data_rescaled's runs: one contact model and one interface at every Fr (the steady
+    # Fr 0.5 front's), the rest (the domain, the refined window where the contact point is,
+    # the light fluid's viscosity, the shear-rate regularisation) chosen per Fr
+    model = ("interface", "cls_eps", "slip_friction", "slip_zone", "air_escape", "pressure", "rho_air",
+             "inflow_psi", "nz", "dx", "dx_window", "bed_growth", "bed_refine", "dt_max", "contact_slip")
+    runs = ("front_fr05_stationary.toml", "front_fr1_twophase.toml", "front_fr2_coulomb.toml",
+            "front_fr3_coulomb.toml")
+    assert [seen[r].froude for r in runs] == [0.5, 1.0, 2.0, 3.0]
+    for r in runs[1:]:
+        assert {k: getattr(seen[r], k) for k in model} == {k: getattr(st, k) for k in model}, r
 
 
 def test_a_case_file_cannot_name_another_mode_of_the_driver():
