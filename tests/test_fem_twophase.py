@@ -764,7 +764,10 @@ def _synthetic_run(d, froude, times=(40.0, 60.0), amp=0.01):
         for k, t in enumerate(times):
             for x, h, w in zip(xi, H, wave):
                 f.write(f"{t},{x},{h + (-1) ** k * w},1.25\n")
-    (d / "summary.json").write_text(json.dumps({"froude": case.froude_number, "steady": False}))
+    model = {"interface": "conservative", "cls_eps": 0.4, "slip_zone": 0.125, "slip_friction": 0.76,
+             "air_escape": 5.0, "pressure": "discontinuous", "rho_ratio": 1e-3, "nz": 10}
+    (d / "summary.json").write_text(json.dumps({"froude": case.froude_number, "steady": False,
+                                                "settings": model}))
     return xi, H, np.abs(wave[H > 0.1]).max()
 
 
@@ -787,6 +790,15 @@ def test_data_rescaled_figure_of_time_means(tmp_path):
         assert c["alpha_1.25"]["rms"] < 1e-3 and c["alpha_measured"]["rms"] < 1e-3
     # alpha = 1 is further from the 5/4 front at Fr 2 than at Fr 0.5 (inertia, (alpha - 1) Fr^2)
     assert s["runs"][1]["comparison"]["alpha_1"]["rms"] > 3 * s["runs"][0]["comparison"]["alpha_1"]["rms"]
+    # one contact model in both runs, said so; a run with another (free slip) is named
+    assert s["one_model"] and s["runs"][0]["contact_model"]["slip_friction"] == 0.76
+    assert "one contact model: Coulomb zone μ_b = 0.76, ε = 0.4 cell" in p.stdout
+    f = tmp_path / "fr0.5" / "summary.json"
+    f.write_text(f.read_text().replace('"slip_friction": 0.76', '"slip_friction": 0.0'))
+    p = subprocess.run([sys.executable, script, f"{tmp_path / 'fr2'}:30", f"{tmp_path / 'fr0.5'}:30",
+                        "--out", str(out)], env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and not json.loads((out / "summary.json").read_text())["one_model"]
+    assert "contact models differ: Fr 0.50 free-slip zone, ε = 0.4 cell; Fr 2.00 Coulomb zone" in p.stdout
     d = np.genfromtxt(out / "fronts.csv", delimiter=",", names=True)
     assert d.size == sum(len(x) for x, _, _ in runs.values())
     for fr, (xi, H, _) in runs.items():

@@ -11,8 +11,9 @@ what can be compared). Writes results/front_data_rescaled/:
   in the run's colour, and α = 1 in black (one curve: with α = 1 the front does not depend on
   Fr, checked to 1e-6 at Fr 0.5-3), as in the seed's figure;
 - alpha.png: the mean α(ξ) of each run;
-- fronts.csv (fr, xi, h_mean, h_std, alpha_mean), summary.json (for each run: Fr, the averaging
-  window, `steady` of the run, RMS against α = 1, 5/4 and the measured-α(H) front at H = 1/2 and
+- fronts.csv (fr, xi, h_mean, h_std, alpha_mean), summary.json (`one_model`: whether every run
+  has the same contact model and interface, `MODEL_KEYS`; for each run: Fr, the averaging
+  window, its `contact_model`, `steady` of the run, RMS against α = 1, 5/4 and the measured-α(H) front at H = 1/2 and
   in the inflection-tangent convention, the 0.2-0.8 lengths).
 
 Run:  python validation/front_data_rescaled.py RUN_DIR:T_MIN [RUN_DIR:T_MIN ...] [--out DIR]
@@ -58,6 +59,25 @@ def load_run(arg: str) -> dict:
     return {"dir": d, "summary": summ, "t_min": t_min, "grid_mode_max": max(grid.values()), **r}
 
 
+# the settings that make a run's contact model and interface (the rest, the domain, the refined
+# window, the light fluid's viscosity, are chosen per Fr; validation/cases/front_fr*_coulomb.toml)
+MODEL_KEYS = ("interface", "cls_eps", "slip_zone", "slip_friction", "air_escape", "pressure", "rho_ratio")
+
+
+def contact_model(summary: dict) -> dict | None:
+    """A run's contact model and interface from its summary.json's settings (None: a summary
+    without settings)."""
+    st = summary.get("settings")
+    return None if st is None else {k: st.get(k) for k in MODEL_KEYS}
+
+
+def model_label(m: dict | None) -> str:
+    if m is None:
+        return "model unknown"
+    bed = f"Coulomb zone μ_b = {m['slip_friction']:g}" if m["slip_friction"] else "free-slip zone"
+    return f"{bed}, ε = {m['cls_eps']:g} cell" if m["interface"] == "conservative" else f"{bed}, level set"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", metavar="RUN_DIR:T_MIN")
@@ -76,8 +96,10 @@ def main(argv=None) -> int:
     colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(runs)))
     f1, ax = plt.subplots(figsize=(9, 5))
     f2, bx = plt.subplots(figsize=(9, 3.5))
-    summary, rows = {"runs": []}, []
-    for r, col in zip(runs, colours):
+    models = [contact_model(r["summary"]) for r in runs]
+    one_model = all(m is not None and m == models[0] for m in models)
+    summary, rows = {"runs": [], "one_model": one_model}, []
+    for r, col, m in zip(runs, colours, models):
         fr = r["summary"]["froude"]
         case = case_from_summary(r["summary"])
         x, H, sd, al = r["xi"], r["h_mean"], r["h_std"], r["alpha_mean"]
@@ -85,7 +107,8 @@ def main(argv=None) -> int:
         n = len(r["times"])
         ax.fill_between(xa, H - sd, H + sd, color=col, alpha=0.25, lw=0)
         ax.plot(xa, H, "-", color=col, lw=2.5,
-                label=f"two-phase μ(I), Fr = {fr:.2f} (mean of {n} aligned, t = {r['times'][0]:g}-{r['times'][-1]:g})")
+                label=f"two-phase μ(I), Fr = {fr:.2f} (mean of {n} aligned, t = {r['times'][0]:g}-{r['times'][-1]:g})"
+                + ("" if one_model else f"; {model_label(m)}"))
         # α = 1 removes Fr from the front (the inertial terms go as (α - 1) Fr²): one black
         # curve for all runs, as in the seed's figure
         for alpha in ((1.25, 1.0) if r is runs[0] else (1.25,)):
@@ -100,6 +123,7 @@ def main(argv=None) -> int:
         comp = seed_comparisons(x, H, al, case)
         summary["runs"].append({
             "dir": r["dir"], "froude": fr, "t_window": [float(r["times"][0]), float(r["times"][-1])],
+            "contact_model": m,
             "snapshots": n, "run_steady": r["summary"].get("steady"), "drift": r["drift"],
             "grid_mode_max": r["grid_mode_max"],
             "max_std_H": float(sd[H > 0.1].max()),
@@ -112,7 +136,9 @@ def main(argv=None) -> int:
     ax.set_xlabel("ξ / h∞ (H = 1/2 at 0)")
     ax.set_ylabel("H = h / h∞")
     thetas = sorted({f"{case_from_summary(r['summary']).theta_deg:g}°" for r in runs})
-    ax.set_title(f"Fronts over a dry bed, θ = {', '.join(thetas)}: time means (not steady fronts)")
+    ax.set_title(f"Fronts over a dry bed, θ = {', '.join(thetas)}: time means (not steady fronts)\n"
+                 + (f"one contact model: {model_label(models[0])}" if one_model else
+                    "contact models differ between the runs (legend)"), fontsize=10)
     ax.legend(fontsize=7, loc="lower left")
     f1.tight_layout()
     f1.savefig(os.path.join(a.out, "fronts.png"), dpi=110)
@@ -129,6 +155,9 @@ def main(argv=None) -> int:
             f.write(",".join(f"{v:.8g}" for v in row) + "\n")
     with open(os.path.join(a.out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1, default=float)
+    print("one contact model: " + model_label(models[0]) if one_model else
+          "contact models differ: " + "; ".join(f"Fr {r['summary']['froude']:.2f} {model_label(m)}"
+                                                for r, m in zip(runs, models)))
     for s in summary["runs"]:
         t = s["comparison"]
         print(f"Fr {s['froude']:.2f}, t {s['t_window'][0]:g}-{s['t_window'][1]:g}: RMS at H = 1/2 "
