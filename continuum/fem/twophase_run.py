@@ -877,6 +877,8 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
         parts = {"inertia": ((inert - inert_read) / (H * ct))[inn], "normal_stress": (normal / (H * ct))[inn],
                  "bed_pressure": mu_tb - mu_bed, "bagnold_closure": mu_bed - mu_bar,
                  "residual": -resid[inn], "convective_minus_conservative": crossing[inn]}
+        if "T" in st:      # inside the inertia part: the time term's share of it
+            parts["time_term"] = (st["T"] / (H * ct))[inn]
         res["balance"] = {}
         for name, sel in (("band", inner), ("H_gt_0.5", H[inn] > 0.5),
                           ("toe", (H[inn] > band[0]) & (H[inn] < 0.3))):
@@ -954,7 +956,9 @@ def mean_stress(out, avg: dict, summ: dict) -> dict | None:
     (`physics.twophase.time_average(align=True)`'s result), each snapshot shifted by its own
     H = 1/2 crossing as the mean front is (`physics.twophase.aligned_mean`): the balance
     T + A + S' = w h sin θ − τ_b is linear in these, so it holds for the means, the time term's
-    mean included. μ(I_bed) is taken of the mean I_bed (the split's bed-pressure and closure parts
+    mean included; S_hydrostatic is the mean depth's, so that the fluctuations' normal stress
+    and momentum flux fall in the split's normal-stress and inertia parts. μ(I_bed) is taken of
+    the mean I_bed (the split's bed-pressure and closure parts
     share it, so their sum does not depend on that choice). None if the run has no
     transient_stress.csv (runs before the eighteenth session) or lacks a snapshot of ``avg``."""
     from continuum.physics.twophase import aligned_mean
@@ -967,6 +971,11 @@ def mean_stress(out, avg: dict, summ: dict) -> dict | None:
         return None          # a resumed run from an older checkpoint: snapshots without stress
     res = {k: aligned_mean(d["t"], d["xi"], d[k], avg["times"], avg["xi_half"]) for k in STRESS_KEYS}
     res["weight"] = 1.0 - float(summ["settings"]["rho_ratio"])
+    # the hydrostatic normal stress of the mean depth, which the reading off the mean front
+    # takes: the mean of each snapshot's (its h² averaged) differs by the depth's variance, a
+    # normal stress of the fluctuations that the depth average of the mean front drops too
+    res["S_hydrostatic"] = (0.5 * res["weight"] * math.cos(case_from_summary(summ).theta)
+                            * res["h_grains"] ** 2)
     res["c"] = float(summ["c_nondim"])
     res["snapshots"] = int(len(avg["times"]))
     return res
