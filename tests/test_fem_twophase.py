@@ -623,6 +623,10 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         assert av["balance_snapshots"] == 3
         body = av["rheometry"]["balance"]["H_gt_0.5"]
         assert body["rms_residual"] < 0.005 and body["rms_total"] > 0.05
+        # the contact points over the window, from history.csv, in the aligned frame
+        hist = np.genfromtxt(a / "history.csv", delimiter=",", names=True)
+        assert len(av["rheometry"]["balance"]["contact"]) >= 1
+        assert np.all(np.abs(np.array(av["rheometry"]["balance"]["contact"])) < np.nanmax(np.abs(hist["xi_contact"])) + 1.0)
         st = np.genfromtxt(a / "transient_stress.csv", delimiter=",", names=True)
         assert np.allclose(np.unique(st["t"]), [0.3, 0.45, 0.6])
         p = run([], "--t-end", "0.6", "--start-from", str(b), "--out", str(c), "--nz", "10", check=False)
@@ -1545,5 +1549,19 @@ def test_front_rheometry_of_a_dry_bed_front_recovers_the_imposed_law(fr, tmp_pat
     assert b["columns"] > 100
     for k, v in b.items():
         assert k == "columns" or abs(v) < 1e-5, (k, v)
+    # no contact point given: the bands away from one are the bands
+    assert r["balance"]["band_away"] == b and r["balance"]["contact"] == []
+    # a point force in τ_b at a contact point (ξ = x_c): the column balance fails there and
+    # only there; the bands away from it (CONTACT_RADIUS) leave out exactly the columns near it
+    from continuum.fem.twophase_run import CONTACT_RADIUS
+    inner = (H > 0.1) & (H < 0.95)
+    xc = float(x[inner][len(x[inner]) // 2])
+    spiked = {**stress, "tau_b": stress["tau_b"] + np.where(np.abs(x - xc) < 0.1, 1.0, 0.0),
+              "contact": [xc]}
+    r2 = front_rheometry_of(x, H, np.full_like(x, 1.25), case, stress=spiked)
+    near = int(np.sum(inner[1:-1] & (np.abs(x[1:-1] - xc) < CONTACT_RADIUS)))
+    assert r2["balance"]["band"]["rms_residual"] > 0.1
+    assert r2["balance"]["band_away"]["columns"] == r2["balance"]["band"]["columns"] - near > 0
+    assert r2["balance"]["band_away"]["rms_residual"] < 1e-5
     rheometry_figure(tmp_path / "r.png", r, case, "test")
     assert (tmp_path / "r.png").stat().st_size > 1000

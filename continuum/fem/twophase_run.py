@@ -423,6 +423,7 @@ def main(argv=None) -> int:
     wet = col["h"] > 0.01
     # the depth-integrated stresses and the bed's (case 3's balance; collective)
     stress = tp.stress_columns(dt=dt_prev)    # dt_prev: the last accepted step (None: none)
+    stress["contact"] = tp.contact_points()
     # lab-frame u(z) and ψ(z) over the whole height at columns along the front (profiles.csv)
     from continuum.physics.travelling import _crossing
     from continuum.physics.twophase import profile_stations
@@ -840,8 +841,9 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
     o = np.argsort(x)
     keep = np.isfinite(H[o]) & (H[o] > 0.0)
     x, H, al = x[o][keep], H[o][keep], al[o][keep]
+    contact = np.zeros(0) if stress is None else np.atleast_1d(np.asarray(stress.get("contact", []), dtype=float))
     st = None if stress is None else {k: (np.asarray(v, dtype=float)[o][keep] if np.ndim(v) else v)
-                                      for k, v in stress.items()}
+                                      for k, v in stress.items() if k != "contact"}
     c = mean_velocity(1.0, case.theta, case.d / case.h, case.rheo, case.phi, g=1.0)
     inner = (H[1:-1] > band[0]) & (H[1:-1] < band[1])
     res = {"band": list(band), "c_nondim": float(c)}
@@ -879,9 +881,15 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
                  "residual": -resid[inn], "convective_minus_conservative": crossing[inn]}
         if "T" in st:      # inside the inertia part: the time term's share of it
             parts["time_term"] = (st["T"] / (H * ct))[inn]
-        res["balance"] = {}
-        for name, sel in (("band", inner), ("H_gt_0.5", H[inn] > 0.5),
-                          ("toe", (H[inn] > band[0]) & (H[inn] < 0.3))):
+        res["balance"] = {"contact": contact.tolist(), "contact_radius": CONTACT_RADIUS}
+        # the bed traction concentrates at a contact point (the Coulomb zone's and the
+        # penalty's transition within a cell or two: a point force the column balance cannot
+        # place, measured 3.3 in the contact column of the Fr 1 front, 1e-3 elsewhere), so the
+        # bands are also given without the columns within CONTACT_RADIUS of one
+        away = np.all(np.abs(x[inn][:, None] - contact[None, :]) >= CONTACT_RADIUS, axis=1)
+        toe = (H[inn] > band[0]) & (H[inn] < 0.3)
+        for name, sel in (("band", inner), ("H_gt_0.5", H[inn] > 0.5), ("toe", toe),
+                          ("band_away", inner & away), ("toe_away", toe & away)):
             b = sel & np.all([np.isfinite(v) for v in parts.values()], axis=0)
             if b.any():
                 parts["total"] = mu - mu_bar
@@ -890,6 +898,9 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
                                                      ("mean", np.mean))}
                 res["balance"][name]["columns"] = int(b.sum())
     return res
+
+
+CONTACT_RADIUS = 0.5    # h∞: as the column budget's and the binned crossing's
 
 
 def rheometry_figure(path, rheo: dict, case: FrontCase, label: str) -> None:
@@ -978,6 +989,15 @@ def mean_stress(out, avg: dict, summ: dict) -> dict | None:
                             * res["h_grains"] ** 2)
     res["c"] = float(summ["c_nondim"])
     res["snapshots"] = int(len(avg["times"]))
+    # where the contact point was over the window (history.csv's first contact point, every
+    # 10 steps), in the aligned frame: the bands without the columns near it
+    hp = os.path.join(out, "history.csv")
+    if os.path.isfile(hp):
+        h = np.genfromtxt(hp, delimiter=",", names=True)
+        t0, t1 = float(avg["times"][0]), float(avg["times"][-1])
+        w = (h["t"] >= t0 - 1e-9) & (h["t"] <= t1 + 1e-9) & np.isfinite(h["xi_contact"])
+        shift = np.interp(h["t"][w], avg["times"], avg["xi_half"])
+        res["contact"] = np.unique(np.round(h["xi_contact"][w] - shift, 2))
     return res
 
 
