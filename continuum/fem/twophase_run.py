@@ -834,7 +834,9 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
     + (S − S_hydrostatic)'/(w h cos θ) [the normal stress the depth average drops]
     + (τ_b/(w h cos θ) − μ(I_bed)) [the bed pressure's departure from hydrostatic]
     + (μ(I_bed) − μ(Ī)) [the Bagnold closure of the basal friction] − the balance's residual
-    (reported with that sign, as `residual`)."""
+    (reported with that sign, as `residual`), over the band, where H > 0.5 and in the toe, and
+    (``stress["contact"]``, the contact points' ξ) the band and the toe without the columns
+    within CONTACT_RADIUS of a contact point (`band_away`, `toe_away`)."""
     from continuum.physics.bagnold import mean_velocity
     from continuum.physics.travelling import front_rheometry
     x, H, al = (np.asarray(v, dtype=float) for v in (x, H, al))
