@@ -306,12 +306,15 @@ def main(argv=None) -> int:
         n, dt_nom, dt_prev, halvings = L["n"], L["dt_nom"], L["dt_prev"], L["halvings"]
         burst_snapped, hist = L["burst_snapped"], L["hist"]
         profiles = [tuple(r) for r in L["profiles"]]
-        stress_rows = [tuple(r) for r in L.get("stress", [])]   # older checkpoints: none
+        # (in the loop of the eighteenth session's first checkpoints, since in snapshots.npz)
+        stress_rows = [tuple(r) for r in L.get("stress", [])]
         t0 -= L["wall"]
         times = [t for t in times if t > tp.t + 1e-9]
         if os.path.isfile(os.path.join(a.resume, "snapshots.npz")):
             z = np.load(os.path.join(a.resume, "snapshots.npz"))
             snaps = [(float(t), uu, ph) for t, uu, ph in zip(z["t"], z["u"], z["phi"])]
+            if "stress" in z.files:
+                stress_rows = [tuple(r) for r in z["stress"]]
         if rank0:
             print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
     elif a.start_from:
@@ -335,11 +338,15 @@ def main(argv=None) -> int:
 
     def checkpoint():
         loop = {"n": n, "dt_nom": dt_nom, "dt_prev": dt_prev, "halvings": halvings,
-                "burst_snapped": burst_snapped, "hist": hist, "profiles": profiles, "stress": stress_rows,
+                "burst_snapped": burst_snapped, "hist": hist, "profiles": profiles,
                 "wall": time.perf_counter() - t0}
         if rank0 and snaps:
+            # the snapshots' column stresses here, not in checkpoint.json (~90 kB a snapshot as
+            # JSON): a checkpoint kept without this file resumes without them, as without the
+            # snapshots, and a time mean after it has them all (`mean_stress`)
             np.savez(os.path.join(a.out, "snapshots.tmp.npz"), t=np.array([q[0] for q in snaps]),
-                     u=np.array([q[1] for q in snaps]), phi=np.array([q[2] for q in snaps]))
+                     u=np.array([q[1] for q in snaps]), phi=np.array([q[2] for q in snaps]),
+                     stress=np.array(stress_rows, dtype=float).reshape(-1, 2 + len(STRESS_KEYS)))
             os.replace(os.path.join(a.out, "snapshots.tmp.npz"), os.path.join(a.out, "snapshots.npz"))
         # with the snapshot times, which a resume takes when --snap is not given (before, it fell
         # back to the default times and left the continued run without snapshots: found on a
