@@ -528,6 +528,69 @@ def test_validation_settling_of_a_run(tmp_path):
     assert "Traceback" not in missing.stderr
 
 
+def test_validation_compare_means_of_two_runs(tmp_path):
+    # run A: a tanh front drifting through the frame (0.1 per unit time) with a wave of
+    # opposite signs at its two snapshots; run B: the same shape 2 h_inf further on, its toe
+    # raised by 0.02 sin²(π(ξ - 0.5)/1.5) on 0.5 < ξ < 2 (none at H = 1/2: the alignment is
+    # exact), and a snapshot before its T_B that must not count. --compare A B --mean T_A T_B
+    # compares the means' shapes: the toe by the bump, the body not at all
+    xi = np.arange(-20.0, 10.0, 0.125)
+
+    def front(x0):
+        return 0.5 * (1 - np.tanh(xi - x0))
+
+    def toe(x):
+        return np.where((x > 0.5) & (x < 2.0), 0.02 * np.sin(np.pi * (x - 0.5) / 1.5) ** 2, 0.0)
+
+    def wave(x):       # a roll wave in the body, moving with the front
+        return 0.01 * np.sin(2.0 * np.pi * x / 3.0) * (x < -3.0)
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        d.mkdir()
+    with open(a / "transient_profiles.csv", "w") as f:
+        f.write("t,xi,h,alpha\n")
+        for t, sgn in ((40.0, 1.0), (60.0, -1.0)):
+            x0 = 0.1 * (t - 40.0)
+            for x, h, w in zip(xi, front(x0), wave(xi - x0)):
+                f.write(f"{t},{x},{h + sgn * w},1.25\n")
+    with open(b / "transient_profiles.csv", "w") as f:
+        f.write("t,xi,h,alpha\n")
+        for t, x0, bump in ((10.0, 0.0, 0.0), (50.0, 2.0, 1.0), (70.0, 2.0, 1.0)):
+            for x, h in zip(xi, front(x0) + bump * toe(xi - x0)):
+                f.write(f"{t},{x},{h},1.25\n")
+    with open(b / "history.csv", "w") as f:      # the contact point, 4 h_inf ahead of H = 1/2
+        f.write("t,xi_contact\n")
+        for t in (45.0, 50.0, 60.0, 70.0):
+            f.write(f"{t},{6.0}\n")
+    script = os.path.join(REPO, "validation", "front_twophase.py")
+    p = subprocess.run([sys.executable, script, "--compare", str(a), str(b), "--mean", "30", "50"],
+                       env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    r = json.loads((a / "mean_comparison.json").read_text())
+    assert r["a"]["snapshots"] == 2 and r["b"]["snapshots"] == 2 and r["b"]["t"] == [50.0, 70.0]
+    assert r["a"]["contact"] is None and r["b"]["contact"] == [4.0, 4.0]
+    assert r["a"]["max_std_H"] == pytest.approx(0.01, rel=1e-3)
+    assert abs(r["shift"]) < 1e-12
+    # the band is of max(H_a, H_b): on these columns it ends at ξ = 1.125 (H_a + bump = 0.114;
+    # 0.096 at 1.25), where the bump is largest within it
+    assert r["toe"]["xi"] == 1.125 and r["toe"]["max_dH"] == pytest.approx(float(toe(1.125)), rel=1e-9)
+    assert r["H_gt_0.1"]["max_dH"] == r["toe"]["max_dH"]
+    assert r["body"]["max_dH"] < 1e-12 and r["H_gt_0.5"]["max_dH"] < 1e-12
+    # lengths 0.2-0.8: A's the tanh front's to the linear interpolation of the crossings on
+    # 1/8 columns (Δξ²|H''|/8/|H'| = 2.3e-3 at each); B's bump (0.003 at H = 0.2) moves its
+    # H = 0.2 crossing on by 0.003/|H'| = 0.01
+    assert r["a"]["length_0.2_0.8"] == pytest.approx(2 * math.atanh(0.6), abs=5e-3)
+    assert 0.005 < r["b"]["length_0.2_0.8"] - r["a"]["length_0.2_0.8"] < 0.02
+    assert "toe: max |dH|" in p.stdout
+    bad = subprocess.run([sys.executable, script, "--compare", str(a), str(b), "--mean", "30", "90"],
+                         env=ENV, capture_output=True, text=True, timeout=300)
+    assert bad.returncode != 0 and "T = 90" in bad.stderr and "Traceback" not in bad.stderr
+    alone = subprocess.run([sys.executable, script, "--mean", "30", "50"],
+                           env=ENV, capture_output=True, text=True, timeout=300)
+    assert alone.returncode == 2 and "--compare" in alone.stderr and "Traceback" not in alone.stderr
+
+
 def test_validation_average_of_a_run(tmp_path):
     # the seed's alpha = 5/4 front at Fr = 2 written as two snapshots with opposite waves: the
     # average is the front itself (RMS ~ 0 against alpha = 5/4, its length), the std the wave's

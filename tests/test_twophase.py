@@ -358,3 +358,28 @@ def test_aligned_mean_shifts_each_snapshot_by_its_crossing():
     assert m[-1] == pytest.approx(0.5 * (25.0 + 4.5 ** 2))
     with pytest.raises(ValueError, match="one crossing per time"):
         aligned_mean(t, x2, f, [1.0, 2.0], [0.0])
+
+
+def test_shape_differences_of_two_fronts_by_band():
+    # A = (1 - tanh ξ)/2; B the same shape shifted by 3 (the alignment takes it out) plus a bump
+    # 0.01 e^{-(ξ-1)²/0.1} in B's own aligned frame, on other columns: the max |ΔH| is the bump's
+    # height at ξ = 1 (H_a = 0.119, the toe band), the body's is the bump's tail there
+    from continuum.physics.twophase import shape_differences
+    xa = np.linspace(-10.0, 10.0, 2001)
+    xb = np.linspace(-12.0, 12.0, 1601) + 3.0
+    Ha = 0.5 * (1.0 - np.tanh(xa))
+    bump = lambda x: 0.01 * np.exp(-(x - 1.0) ** 2 / 0.1)   # noqa: E731
+    Hb = 0.5 * (1.0 - np.tanh(xb - 3.0)) + bump(xb - 3.0)
+    r = shape_differences(xa, Ha, xb, Hb)
+    assert r["shift"] == pytest.approx(-3.0, abs=1e-4)
+    assert r["toe"]["max_dH"] == pytest.approx(0.01, rel=2e-3)
+    assert r["toe"]["xi"] == pytest.approx(1.0, abs=0.02)
+    assert r["H_gt_0.1"]["max_dH"] == r["toe"]["max_dH"]
+    # the body (0.3 <= H < 0.95, ξ <= 0.42) sees the bump's tail: 0.01 e^{-(0.42-1)²/0.1} at its edge
+    x_edge = math.atanh(1.0 - 2 * 0.3)
+    assert r["body"]["max_dH"] == pytest.approx(bump(x_edge), rel=0.05)
+    assert r["H_gt_0.5"]["max_dH"] < 1e-4
+    assert r["toe"]["rms_dH"] < r["toe"]["max_dH"]
+    # a band no column falls in is reported, not dropped
+    r2 = shape_differences(xa, Ha, xb, Hb, bands=(("none", 2.0, 3.0),))
+    assert r2["none"]["columns"] == 0 and math.isnan(r2["none"]["max_dH"])

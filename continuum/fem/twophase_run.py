@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--align", action="store_true",
                     help="with --compare: B shifted so that its H = 1/2 point is A's (the shapes; a "
                          "settled front's position is set by its grain volume, its history)")
+    ap.add_argument("--mean", nargs=2, type=float, metavar=("T_A", "T_B"),
+                    help="with --compare: the two runs' time means (snapshots at t >= T_A, T_B), "
+                         "aligned at H = 1/2, by bands of H; writes DIR_A/mean_comparison.json")
     ap.add_argument("--average", nargs=2, metavar=("DIR", "T_MIN"),
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
                          "(a statistically steady front); writes DIR/average.json and "
@@ -228,6 +231,24 @@ def main(argv=None) -> int:
         with open(os.path.join(a.average[0], "average.json"), "w") as f:
             json.dump(res, f, indent=1)
         print(json.dumps(res, indent=1))
+        return 0
+    if a.mean and not a.compare:
+        print(f"front_twophase: error: mean = {a.mean[0]:g} {a.mean[1]:g}: valid only with "
+              f"--compare DIR_A DIR_B", file=sys.stderr)
+        return 2
+    if a.compare and a.mean:
+        res = compare_means(a.compare[0], a.mean[0], a.compare[1], a.mean[1])
+        with open(os.path.join(a.compare[0], "mean_comparison.json"), "w") as f:
+            json.dump(res, f, indent=1)
+        for k in ("a", "b"):
+            r = res[k]
+            print(f"{k} {r['dir']}: mean of {r['snapshots']} snapshots, t = {r['t'][0]:g}-{r['t'][1]:g}, "
+                  f"max std H {r['max_std_H']:.3g}, length 0.2-0.8 {r['length_0.2_0.8']:.4g}, "
+                  f"contact {r['contact']}")
+        for k, v in res.items():
+            if isinstance(v, dict) and "max_dH" in v:
+                print(f"{k}: max |dH| {v['max_dH']:.3g} at xi {v['xi']:.3g} (H {v['H']:.3g}), "
+                      f"rms {v['rms_dH']:.3g} over {v['columns']} columns")
         return 0
     if a.compare:
         res = compare_transients(*a.compare, last=a.last, align=a.align)
@@ -998,15 +1019,58 @@ def mean_stress(out, avg: dict, summ: dict) -> dict | None:
                             * res["h_grains"] ** 2)
     res["c"] = float(summ["c_nondim"])
     res["snapshots"] = int(len(avg["times"]))
-    # where the contact point was over the window (history.csv's first contact point, every
-    # 10 steps), in the aligned frame: the bands without the columns near it
+    # the bands without the columns near the contact points
+    contact = window_contacts(out, avg)
+    if contact is not None:
+        res["contact"] = contact
+    return res
+
+
+def window_contacts(out, avg: dict) -> np.ndarray | None:
+    """Where the contact point was over the window of ``avg`` (`time_average(align=True)`'s
+    result): history.csv's first contact point (every 10 steps) in the aligned frame, each row
+    shifted by the H = 1/2 crossing interpolated to its time, rounded to 0.01 and unique. None
+    without history.csv."""
     hp = os.path.join(out, "history.csv")
-    if os.path.isfile(hp):
-        h = np.genfromtxt(hp, delimiter=",", names=True)
-        t0, t1 = float(avg["times"][0]), float(avg["times"][-1])
-        w = (h["t"] >= t0 - 1e-9) & (h["t"] <= t1 + 1e-9) & np.isfinite(h["xi_contact"])
-        shift = np.interp(h["t"][w], avg["times"], avg["xi_half"])
-        res["contact"] = np.unique(np.round(h["xi_contact"][w] - shift, 2))
+    if not os.path.isfile(hp):
+        return None
+    h = np.genfromtxt(hp, delimiter=",", names=True)
+    t0, t1 = float(avg["times"][0]), float(avg["times"][-1])
+    w = (h["t"] >= t0 - 1e-9) & (h["t"] <= t1 + 1e-9) & np.isfinite(h["xi_contact"])
+    shift = np.interp(h["t"][w], avg["times"], avg["xi_half"])
+    return np.unique(np.round(h["xi_contact"][w] - shift, 2))
+
+
+def compare_means(dir_a, t_a: float, dir_b, t_b: float) -> dict:
+    """The time means of two runs (each `time_average(align=True)` of its snapshots at t ≥ its
+    own T), compared as shapes (`physics.twophase.shape_differences`: B's mean aligned at A's
+    H = 1/2 crossing, |ΔH| and its RMS per band). Each run's window, number of snapshots,
+    largest std of H where H > 0.1, front length 0.2-0.8 and contact points over the window
+    (in its mean's frame) come along: the issue's sensitivity checks above Fr_c, where the front
+    is statistically steady only."""
+    from continuum.physics.travelling import front_length
+    from continuum.physics.twophase import shape_differences, time_average
+    means, runs = [], {}
+    for name, d, t_min in (("a", dir_a, t_a), ("b", dir_b, t_b)):
+        path = os.path.join(d, "transient_profiles.csv")
+        if not os.path.isfile(path):
+            raise SystemExit(f"error: --compare --mean: no transient_profiles.csv in {d} (a run's --out)")
+        p = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+        if p.size == 0 or not (p["t"] >= t_min - 1e-9).any():
+            have = f"{p['t'].min():g}-{p['t'].max():g}" if p.size else "none"
+            raise SystemExit(f"error: --compare --mean: T = {t_min:g} for {d}: valid range is up to "
+                             f"its last snapshot (snapshots at t = {have})")
+        r = time_average(p["t"], p["xi"], p["h"], p["alpha"], t_min, align=True)
+        H = r["h_mean"]
+        contact = window_contacts(d, r)
+        runs[name] = {"dir": d, "t": [float(r["times"][0]), float(r["times"][-1])],
+                      "snapshots": int(r["times"].size),
+                      "max_std_H": float(r["h_std"][H > 0.1].max()),
+                      "length_0.2_0.8": float(front_length(r["xi"], H)),
+                      "contact": None if contact is None or contact.size == 0
+                      else [float(contact.min()), float(contact.max())]}
+        means.append((r["xi"], H))
+    res = {**runs, **shape_differences(*means[0], *means[1])}
     return res
 
 

@@ -280,6 +280,39 @@ def profile_differences(xi: np.ndarray, h_a, alpha_a, h_b, alpha_b,
             "tip_a": front_tip(xi, h_a), "tip_b": front_tip(xi, h_b)}
 
 
+def shape_differences(x_a, h_a, x_b, h_b, bands=(("H_gt_0.1", 0.1, 2.0), ("toe", 0.1, 0.3),
+                                                  ("body", 0.3, 0.95), ("H_gt_0.5", 0.5, 2.0))) -> dict:
+    """Two front shapes on their own columns (two time means, or two settled fronts), B shifted
+    so that its H = 1/2 crossing is A's and interpolated linearly onto A's columns within B's
+    range: per band (name, lo, hi) of max(H_a, H_b) in [lo, hi), the largest |ΔH|, the ξ and H_a
+    where it is, and the RMS of ΔH over the band's columns; ``shift`` is the shift applied. The
+    issue's sensitivity checks (h_f halved, the domain lengthened) on fronts that are
+    statistically steady only (Fr > Fr_c): their means' shapes are compared, as --compare --align
+    compares two settled fronts."""
+    from continuum.physics.travelling import _crossing
+    x_a, h_a, x_b, h_b = (np.asarray(v, dtype=float) for v in (x_a, h_a, x_b, h_b))
+    oa, ob = np.argsort(x_a), np.argsort(x_b)
+    x_a, h_a, x_b, h_b = x_a[oa], h_a[oa], x_b[ob], h_b[ob]
+    shift = _crossing(x_a, h_a, 0.5) - _crossing(x_b, h_b, 0.5)
+    xb = x_b + shift
+    k = (x_a >= xb.min()) & (x_a <= xb.max())
+    xa, ha = x_a[k], h_a[k]
+    hb = np.interp(xa, xb, h_b)
+    d = ha - hb
+    hm = np.maximum(ha, hb)
+    out = {"shift": float(shift)}
+    for name, lo, hi in bands:
+        m = (hm >= lo) & (hm < hi)
+        if not m.any():
+            out[name] = {"max_dH": float("nan"), "xi": float("nan"), "H": float("nan"),
+                         "rms_dH": float("nan"), "columns": 0}
+            continue
+        j = np.flatnonzero(m)[np.argmax(np.abs(d[m]))]
+        out[name] = {"max_dH": float(abs(d[j])), "xi": float(xa[j]), "H": float(ha[j]),
+                     "rms_dH": float(np.sqrt(np.mean(d[m] ** 2))), "columns": int(m.sum())}
+    return out
+
+
 def contact_points(x: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """The contact points on the bed: the zeros of the piecewise-linear φ through the bed nodes
     (x, φ) (any order, duplicates allowed), in increasing x. A node with φ = 0 exactly counts
