@@ -5,7 +5,8 @@ case file with a [twophase] table runs the same through `continuum simulate`.
     python validation/front_twophase.py [--froude 2] [--t-end 100] [--slip-zone 0.125] ...
         [--theta DEG --mu0 --dmu --I0 --phi --d M --h-inf M] [--out results/front_twophase]
     python validation/front_twophase.py --resume DIR [--t-end T]
-    python validation/front_twophase.py --compare DIR_A DIR_B
+    python validation/front_twophase.py --compare DIR_A DIR_B [--last] [--align]
+    python validation/front_twophase.py --compare DIR_A DIR_B --mean T_A T_B   (two time-mean fronts)
     python validation/front_twophase.py --average DIR T_MIN
     python validation/front_twophase.py --settling DIR   (snapshot-to-snapshot max |ΔH|, body and head)
 """
