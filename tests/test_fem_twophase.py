@@ -1626,5 +1626,14 @@ def test_front_rheometry_of_a_dry_bed_front_recovers_the_imposed_law(fr, tmp_pat
     assert r2["balance"]["band"]["rms_residual"] > 0.1
     assert r2["balance"]["band_away"]["columns"] == r2["balance"]["band"]["columns"] - near > 0
     assert r2["balance"]["band_away"]["rms_residual"] < 1e-5
+    # a column the contour wets but with no grains (light fluid under a detached sheet,
+    # h_grains = 0): left out of the bands, without a division warning
+    import warnings
+    j = int(np.flatnonzero(inner)[len(np.flatnonzero(inner)) // 3])
+    holed = {**stress, "h_grains": np.where(np.arange(x.size) == j, 0.0, stress["h_grains"])}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r3 = front_rheometry_of(x, H, np.full_like(x, 1.25), case, stress=holed)
+    assert r3["balance"]["band"]["columns"] == b["columns"] - 1
     rheometry_figure(tmp_path / "r.png", r, case, "test")
     assert (tmp_path / "r.png").stat().st_size > 1000

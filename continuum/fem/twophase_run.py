@@ -896,9 +896,12 @@ def front_rheometry_of(x, H, al, case: FrontCase, band=(0.1, 0.95), stress: dict
         inert_read = g(al * H * c * c) - c * c * g(H)
         inert = st["A"] + st.get("T", 0.0)     # T: a transient state's ρ ∂u/∂t, or its mean
         normal = g(st["S"] - st["S_hydrostatic"])
-        resid = (inert + g(st["S"]) - sn * hg + st["tau_b"]) / (ct * hg)
-        # the convective term against its conservative form: the flow's crossing of ρ's contour
-        crossing = (inert - g(st["m2"]) + cf * g(st["m1"])) / (ct * hg)
+        # a column wet by the contour but without grains (h_grains = 0: light fluid under a
+        # detached sheet) gives inf or NaN here, which the bands' isfinite mask leaves out
+        with np.errstate(divide="ignore", invalid="ignore"):
+            resid = (inert + g(st["S"]) - sn * hg + st["tau_b"]) / (ct * hg)
+            # the convective term against its conservative form: the flow's crossing of ρ's contour
+            crossing = (inert - g(st["m2"]) + cf * g(st["m1"])) / (ct * hg)
         inn = slice(1, -1)
         mu_tb = (st["tau_b"] / (H * ct))[inn]
         mu_bed = case.rheo.mu(np.maximum(st["I_bed"][inn], 0.0))
