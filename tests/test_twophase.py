@@ -374,6 +374,7 @@ def test_shape_differences_of_two_fronts_by_band():
     assert r["shift"] == pytest.approx(-3.0, abs=1e-4)
     assert r["toe"]["max_dH"] == pytest.approx(0.01, rel=2e-3)
     assert r["toe"]["xi"] == pytest.approx(1.0, abs=0.02)
+    assert r["toe"]["H_b"] - r["toe"]["H"] == pytest.approx(0.01, rel=2e-3)
     assert r["H_gt_0.1"]["max_dH"] == r["toe"]["max_dH"]
     # the body (0.3 <= H < 0.95, ξ <= 0.42) sees the bump's tail: 0.01 e^{-(0.42-1)²/0.1} at its edge
     x_edge = math.atanh(1.0 - 2 * 0.3)

@@ -247,7 +247,8 @@ def main(argv=None) -> int:
                   f"contact {r['contact']}")
         for k, v in res.items():
             if isinstance(v, dict) and "max_dH" in v:
-                print(f"{k}: max |dH| {v['max_dH']:.3g} at xi {v['xi']:.3g} (H {v['H']:.3g}), "
+                print(f"{k}: max |dH| {v['max_dH']:.3g} at xi {v['xi']:.3g} (H {v['H']:.3g} in A, "
+                      f"{v['H_b']:.3g} in B), "
                       f"rms {v['rms_dH']:.3g} over {v['columns']} columns")
         return 0
     if a.compare:

@@ -284,8 +284,8 @@ def shape_differences(x_a, h_a, x_b, h_b, bands=(("H_gt_0.1", 0.1, 2.0), ("toe",
                                                   ("body", 0.3, 0.95), ("H_gt_0.5", 0.5, 2.0))) -> dict:
     """Two front shapes on their own columns (two time means, or two settled fronts), B shifted
     so that its H = 1/2 crossing is A's and interpolated linearly onto A's columns within B's
-    range: per band (name, lo, hi) of max(H_a, H_b) in [lo, hi), the largest |ΔH|, the ξ and H_a
-    where it is, and the RMS of ΔH over the band's columns; ``shift`` is the shift applied. The
+    range: per band (name, lo, hi) of max(H_a, H_b) in [lo, hi), the largest |ΔH|, the ξ, H_a
+    (``H``) and H_b where it is, and the RMS of ΔH over the band's columns; ``shift`` is the shift applied. The
     issue's sensitivity checks (h_f halved, the domain lengthened) on fronts that are
     statistically steady only (Fr > Fr_c): their means' shapes are compared, as --compare --align
     compares two settled fronts."""
@@ -305,11 +305,11 @@ def shape_differences(x_a, h_a, x_b, h_b, bands=(("H_gt_0.1", 0.1, 2.0), ("toe",
         m = (hm >= lo) & (hm < hi)
         if not m.any():
             out[name] = {"max_dH": float("nan"), "xi": float("nan"), "H": float("nan"),
-                         "rms_dH": float("nan"), "columns": 0}
+                         "H_b": float("nan"), "rms_dH": float("nan"), "columns": 0}
             continue
         j = np.flatnonzero(m)[np.argmax(np.abs(d[m]))]
         out[name] = {"max_dH": float(abs(d[j])), "xi": float(xa[j]), "H": float(ha[j]),
-                     "rms_dH": float(np.sqrt(np.mean(d[m] ** 2))), "columns": int(m.sum())}
+                     "H_b": float(hb[j]), "rms_dH": float(np.sqrt(np.mean(d[m] ** 2))), "columns": int(m.sum())}
     return out
 
 
