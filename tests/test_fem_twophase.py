@@ -838,11 +838,32 @@ def _synthetic_run(d, froude, times=(40.0, 60.0), amp=0.01):
     return xi, H, np.abs(wave[H > 0.1]).max()
 
 
+def test_window_contact_motion_in_the_run_and_aligned_frames(tmp_path):
+    # the contact point advances at 0.03 in the run's frame while H = 1/2 drifts at 0.05: the toe
+    # shortens the front at 0.02 per unit time; NaN rows (no contact) and rows outside the window
+    # do not count; without history.csv, None
+    from continuum.fem.twophase_run import window_contact_motion
+    with open(tmp_path / "history.csv", "w") as f:
+        f.write("t,xi_contact\n")
+        for t in np.arange(0.0, 30.1, 1.0):
+            f.write(f"{t},{'nan' if t == 15 else 5.0 + 0.03 * t + (3.0 if t > 20 else 0.0)}\n")
+    avg = {"times": np.array([10.0, 20.0]), "drift": 0.05}
+    m = window_contact_motion(str(tmp_path), avg)
+    assert m["first"] == pytest.approx(5.3) and m["last"] == pytest.approx(5.6)
+    assert m["rate"] == pytest.approx(0.03, rel=1e-9) and m["rate_aligned"] == pytest.approx(-0.02, rel=1e-6)
+    assert window_contact_motion(str(tmp_path / "none"), avg) is None
+
+
 def test_data_rescaled_figure_of_time_means(tmp_path):
     # two synthetic runs, Fr 0.5 and 2, each the alpha = 5/4 front plus opposite waves: each
     # mean is compared with its own Fr's fronts (RMS ~ 0 against 5/4); bad input in one line
     script = os.path.join(REPO, "validation", "front_data_rescaled.py")
     runs = {fr: _synthetic_run(tmp_path / f"fr{fr:g}", fr) for fr in (2.0, 0.5)}
+    # Fr 2's contact point recedes at 0.02 h_inf per unit time (rows before the window ignored)
+    with open(tmp_path / "fr2" / "history.csv", "w") as f:
+        f.write("t,xi_contact\n")
+        for t in np.arange(30.0, 60.1, 2.5):
+            f.write(f"{t},{12.0 - 0.02 * (t - 40.0) + (5.0 if t < 40 else 0.0)}\n")
     out = tmp_path / "out"
     p = subprocess.run([sys.executable, script, f"{tmp_path / 'fr2'}:30", f"{tmp_path / 'fr0.5'}:30",
                         "--out", str(out)], env=ENV, capture_output=True, text=True, timeout=300)
@@ -855,6 +876,12 @@ def test_data_rescaled_figure_of_time_means(tmp_path):
         assert r["t_window"] == [40.0, 60.0] and r["snapshots"] == 2 and r["run_steady"] is False
         assert r["max_std_H"] == pytest.approx(runs[round(r["froude"], 1)][2], rel=1e-6)
         assert c["alpha_1.25"]["rms"] < 1e-3 and c["alpha_measured"]["rms"] < 1e-3
+    # the synthetic fronts do not drift; the contact point's motion is Fr 2's, in both frames
+    assert s["runs"][0]["contact_motion"] is None and abs(s["runs"][1]["drift"]) < 1e-9
+    cm = s["runs"][1]["contact_motion"]
+    assert cm["first"] == 12.0 and cm["last"] == pytest.approx(11.6, abs=1e-12)
+    assert cm["rate"] == pytest.approx(-0.02, rel=1e-9) and cm["rate_aligned"] == pytest.approx(-0.02, rel=1e-6)
+    assert "the contact point at -0.02 h_inf per unit time" in p.stdout
     # alpha = 1 is further from the 5/4 front at Fr 2 than at Fr 0.5 (inertia, (alpha - 1) Fr^2)
     assert s["runs"][1]["comparison"]["alpha_1"]["rms"] > 3 * s["runs"][0]["comparison"]["alpha_1"]["rms"]
     # one contact model in both runs, said so; a run with another (free slip) is named

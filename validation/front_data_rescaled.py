@@ -14,7 +14,9 @@ what can be compared). Writes results/front_data_rescaled/:
 - fronts.csv (fr, xi, h_mean, h_std, alpha_mean), summary.json (`one_model`: whether every run
   has the same contact model and interface, `MODEL_KEYS`; for each run: Fr, the averaging
   window, its `contact_model`, `steady` of the run, RMS against α = 1, 5/4 and the measured-α(H) front at H = 1/2 and
-  in the inflection-tangent convention, the 0.2-0.8 lengths).
+  in the inflection-tangent convention, the 0.2-0.8 lengths, the drift of the H = 1/2 point and
+  the contact point's motion over the window, `twophase_run.window_contact_motion`: a run whose
+  toe still moves is a transient window, not a statistically steady front).
 
 Run:  python validation/front_data_rescaled.py RUN_DIR:T_MIN [RUN_DIR:T_MIN ...] [--out DIR]
       (the runs and their commands: docs/front.md, "The fronts by Froude number" and
@@ -54,9 +56,10 @@ def load_run(arg: str) -> dict:
         raise SystemExit(f"front_data_rescaled: error: T_MIN = {t_min:g} for {d}: valid range is "
                          f"<= {t_last:g} (its last snapshot)")
     r = time_average(p["t"], p["xi"], p["h"], p["alpha"], t_min, align=True)
-    from continuum.fem.twophase_run import body_grid_mode
+    from continuum.fem.twophase_run import body_grid_mode, window_contact_motion
     grid = body_grid_mode(p, r["times"], r["xi_half"])
-    return {"dir": d, "summary": summ, "t_min": t_min, "grid_mode_max": max(grid.values()), **r}
+    return {"dir": d, "summary": summ, "t_min": t_min, "grid_mode_max": max(grid.values()),
+            "contact_motion": window_contact_motion(d, r), **r}
 
 
 # the settings that make a run's contact model and interface (the rest, the domain, the refined
@@ -125,6 +128,7 @@ def main(argv=None) -> int:
             "dir": r["dir"], "froude": fr, "t_window": [float(r["times"][0]), float(r["times"][-1])],
             "contact_model": m,
             "snapshots": n, "run_steady": r["summary"].get("steady"), "drift": r["drift"],
+            "contact_motion": r["contact_motion"],
             "grid_mode_max": r["grid_mode_max"],
             "max_std_H": float(sd[H > 0.1].max()),
             "alpha_mean_at": {f"{hq:g}": float(al[np.argmin(np.abs(H - hq))])
@@ -164,7 +168,10 @@ def main(argv=None) -> int:
               f"vs alpha = 1 {t['alpha_1']['rms']:.3f}, 5/4 {t['alpha_1.25']['rms']:.3f}, measured "
               f"{t['alpha_measured']['rms']:.3f}; inflection tangent {t['alpha_1']['rms_inflection_tangent']:.3f}"
               f" / {t['alpha_1.25']['rms_inflection_tangent']:.3f} / "
-              f"{t['alpha_measured']['rms_inflection_tangent']:.3f}")
+              f"{t['alpha_measured']['rms_inflection_tangent']:.3f}; H = 1/2 drifts at "
+              f"{s['drift']:+.2g}" + ("" if s["contact_motion"] is None else
+                                      f", the contact point at {s['contact_motion']['rate']:+.2g}")
+              + " h_inf per unit time")
     return 0
 
 

@@ -983,7 +983,8 @@ def average_front(out, t_min: float) -> dict:
            "aligned_at_half": True, "xi_half": r["xi_half"].tolist(), "drift": r["drift"],
            "grid_mode_max": max(grid.values()), "grid_mode": grid,
            "alpha_mean_at": {f"{hq:g}": float(r["alpha_mean"][np.argmin(np.abs(H - hq))])
-                             for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)}}
+                             for hq in (0.9, 0.6, 0.4, 0.3, 0.2, 0.1)},
+           "contact_motion": window_contact_motion(out, r)}
     times = r["times"]
     state = "steady run" if summ.get("steady") else "not a steady state"
     label = (f"two-phase μ(I), mean of {times.size} snapshots aligned at H = 1/2, "
@@ -1045,6 +1046,27 @@ def window_contacts(out, avg: dict) -> np.ndarray | None:
     return np.unique(np.round(h["xi_contact"][w] - shift, 2))
 
 
+def window_contact_motion(out, avg: dict) -> dict | None:
+    """How the first contact point moved over the window of ``avg`` (`time_average(align=True)`'s
+    result), from history.csv (every 10 steps): its first and last position in the run's frame,
+    its least-squares speed there (h∞ per unit time h∞/sqrt(g h∞); the frame moves at the
+    flux-balance c, so a non-zero speed is the toe advancing or receding against c), and that
+    speed less the H = 1/2 point's drift (the toe lengthening or shortening the front). None
+    without history.csv or with fewer than two rows in the window."""
+    hp = os.path.join(out, "history.csv")
+    if not os.path.isfile(hp):
+        return None
+    h = np.genfromtxt(hp, delimiter=",", names=True, ndmin=1)
+    t0, t1 = float(avg["times"][0]), float(avg["times"][-1])
+    w = (h["t"] >= t0 - 1e-9) & (h["t"] <= t1 + 1e-9) & np.isfinite(h["xi_contact"])
+    if w.sum() < 2:
+        return None
+    t, xc = h["t"][w], h["xi_contact"][w]
+    rate = float(np.polyfit(t, xc, 1)[0])
+    return {"first": float(xc[0]), "last": float(xc[-1]), "rate": rate,
+            "rate_aligned": rate - float(avg.get("drift", 0.0))}
+
+
 def compare_means(dir_a, t_a: float, dir_b, t_b: float) -> dict:
     """The time means of two runs (each `time_average(align=True)` of its snapshots at t ≥ its
     own T), compared as shapes (`physics.twophase.shape_differences`: B's mean aligned at A's
@@ -1072,7 +1094,8 @@ def compare_means(dir_a, t_a: float, dir_b, t_b: float) -> dict:
                       "max_std_H": float(r["h_std"][H > 0.1].max()),
                       "length_0.2_0.8": float(front_length(r["xi"], H)),
                       "contact": None if contact is None or contact.size == 0
-                      else [float(contact.min()), float(contact.max())]}
+                      else [float(contact.min()), float(contact.max())],
+                      "contact_motion": window_contact_motion(d, r)}
         means.append((r["xi"], H))
     res = {**runs, **shape_differences(*means[0], *means[1])}
     return res
