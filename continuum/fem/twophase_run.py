@@ -1036,14 +1036,24 @@ def window_contacts(out, avg: dict) -> np.ndarray | None:
     result): history.csv's first contact point (every 10 steps) in the aligned frame, each row
     shifted by the H = 1/2 crossing interpolated to its time, rounded to 0.01 and unique. None
     without history.csv."""
+    hist = _window_contact_history(out, avg)
+    if hist is None:
+        return None
+    t, xc = hist
+    shift = np.interp(t, avg["times"], avg["xi_half"])
+    return np.unique(np.round(xc - shift, 2))
+
+
+def _window_contact_history(out, avg: dict):
+    """history.csv's (t, first contact point) rows within the window of ``avg`` where there is
+    a contact point, or None without history.csv."""
     hp = os.path.join(out, "history.csv")
     if not os.path.isfile(hp):
         return None
-    h = np.genfromtxt(hp, delimiter=",", names=True)
+    h = np.genfromtxt(hp, delimiter=",", names=True, ndmin=1)
     t0, t1 = float(avg["times"][0]), float(avg["times"][-1])
     w = (h["t"] >= t0 - 1e-9) & (h["t"] <= t1 + 1e-9) & np.isfinite(h["xi_contact"])
-    shift = np.interp(h["t"][w], avg["times"], avg["xi_half"])
-    return np.unique(np.round(h["xi_contact"][w] - shift, 2))
+    return h["t"][w], h["xi_contact"][w]
 
 
 def window_contact_motion(out, avg: dict) -> dict | None:
@@ -1053,15 +1063,10 @@ def window_contact_motion(out, avg: dict) -> dict | None:
     flux-balance c, so a non-zero speed is the toe advancing or receding against c), and that
     speed less the H = 1/2 point's drift (the toe lengthening or shortening the front). None
     without history.csv or with fewer than two rows in the window."""
-    hp = os.path.join(out, "history.csv")
-    if not os.path.isfile(hp):
+    hist = _window_contact_history(out, avg)
+    if hist is None or hist[0].size < 2:
         return None
-    h = np.genfromtxt(hp, delimiter=",", names=True, ndmin=1)
-    t0, t1 = float(avg["times"][0]), float(avg["times"][-1])
-    w = (h["t"] >= t0 - 1e-9) & (h["t"] <= t1 + 1e-9) & np.isfinite(h["xi_contact"])
-    if w.sum() < 2:
-        return None
-    t, xc = h["t"][w], h["xi_contact"][w]
+    t, xc = hist
     rate = float(np.polyfit(t, xc, 1)[0])
     return {"first": float(xc[0]), "last": float(xc[-1]), "rate": rate,
             "rate_aligned": rate - float(avg.get("drift", 0.0))}
