@@ -522,6 +522,17 @@ def test_validation_settling_of_a_run(tmp_path):
     assert p1["head"] == pytest.approx(0.01, rel=1e-9)
     # the body's last column is ξ = -2 (the split is -1.99): there the bump is e^{-9}
     assert p1["body"] == pytest.approx(0.01 * np.exp(-9.0), rel=1e-9)
+    # the track: the first snapshot is the bare tanh, antisymmetric about its H = 1/2 node ξ = 0
+    # on columns symmetric about it, so H = 0.2 and 0.8 are mirror images; the head's bump then
+    # moves H = 1/2 and 0.2 on, and the speeds are over the three snapshots
+    tr = r["track"]
+    assert [row["t"] for row in tr] == [100.0, 110.0, 130.0]
+    assert tr[0]["xi_0.5"] == pytest.approx(0.0, abs=1e-12)
+    assert tr[0]["xi_0.2"] == pytest.approx(-tr[0]["xi_0.8"], abs=1e-12) and tr[0]["xi_0.2"] > 0.6
+    assert tr[2]["xi_0.5"] > tr[1]["xi_0.5"] > 0.0
+    v = r["track_rates"]
+    assert (v["t_first"], v["t_last"]) == (100.0, 130.0) and v["xi_0.5"] > 0.0
+    assert "over t 100-130" in p.stdout and "the tip from H = 1/2" in p.stdout
     missing = subprocess.run([sys.executable, script, "--settling", str(tmp_path / "none")], env=ENV,
                              capture_output=True, text=True, timeout=300)
     assert missing.returncode != 0 and "no transient_profiles.csv" in missing.stderr

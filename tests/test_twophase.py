@@ -384,3 +384,42 @@ def test_shape_differences_of_two_fronts_by_band():
     # a band no column falls in is reported, not dropped
     r2 = shape_differences(xa, Ha, xb, Hb, bands=(("none", 2.0, 3.0),))
     assert r2["none"]["columns"] == 0 and math.isnan(r2["none"]["max_dH"])
+
+
+def test_front_track_of_a_ramp_that_moves_and_lengthens():
+    # H a linear ramp from 1 to 0 of width w(t) = 10 + 0.2 t centred at x0 + v t: linear
+    # interpolation is exact on it, so H = L at x0 + v t + w (1/2 - L) to round-off, the length
+    # 0.2-0.8 is 0.6 w, and the speeds are v + 0.2 (1/2 - L) and 0.12
+    from continuum.physics.twophase import front_track, track_rates
+    x = np.linspace(-40.0, 40.0, 3201)
+    ts = np.arange(0.0, 12.0)
+    v, x0 = -0.3, 2.0
+
+    def H(tt):
+        return np.clip(0.5 - (x - x0 - v * tt) / (10.0 + 0.2 * tt), 0.0, 1.0)
+    t, xi, h = (np.concatenate(a) for a in zip(*[(np.full(x.size, tt), x, H(tt)) for tt in ts]))
+    tr = front_track(t, xi, h)
+    assert [r["t"] for r in tr] == list(ts)
+    for r in tr:
+        w = 10.0 + 0.2 * r["t"]
+        for lv in (0.8, 0.5, 0.2):
+            assert r[f"xi_{lv:g}"] == pytest.approx(x0 + v * r["t"] + w * (0.5 - lv), abs=1e-9)
+        assert r["length"] == pytest.approx(0.6 * w, abs=1e-9)
+        # the tip is the last column with H > 0.02: within one column (0.025) of the exact one
+        exact_tip = x0 + v * r["t"] + w * 0.48
+        assert exact_tip - 0.025 <= r["tip"] <= exact_tip + 1e-9
+    rates = track_rates(tr, last=10)
+    assert (rates["t_first"], rates["t_last"]) == (2.0, 11.0)
+    assert rates["xi_0.5"] == pytest.approx(v, abs=1e-9)
+    assert rates["xi_0.8"] == pytest.approx(v - 0.06, abs=1e-9)
+    assert rates["xi_0.2"] == pytest.approx(v + 0.06, abs=1e-9)
+    assert rates["length"] == pytest.approx(0.12, abs=1e-9)
+    assert rates["tip"] == pytest.approx(v + 0.2 * 0.48, abs=3e-3)
+    assert rates["tip_from_half"] == pytest.approx(0.2 * 0.48, abs=3e-3)
+    # a snapshot without a front (all wet) gives NaN for it and is left out of the speeds
+    h_flat = np.where(t == 11.0, 1.0, h)
+    tr2 = front_track(t, xi, h_flat)
+    assert np.isnan(tr2[-1]["xi_0.5"]) and np.isnan(tr2[-1]["length"])
+    assert track_rates(tr2, last=10)["xi_0.5"] == pytest.approx(v, abs=1e-9)
+    with pytest.raises(ValueError, match="at least 2"):
+        track_rates(tr[:1])

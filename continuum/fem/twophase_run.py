@@ -11,7 +11,8 @@ table).
         and on SIGTERM/SIGINT, to the same result as an uninterrupted run)
     python validation/front_twophase.py --compare DIR_A DIR_B
     python validation/front_twophase.py --average DIR T_MIN
-    python validation/front_twophase.py --settling DIR   (snapshot-to-snapshot max |ΔH|, body and head)
+    python validation/front_twophase.py --settling DIR   (snapshot-to-snapshot max |ΔH|, body and head;
+        the speeds of the H = 0.8, 1/2, 0.2 points and of the tip over the last 10 snapshots)
 
 Defaults: the slip zone at the contact line (the bed is free-slip within 0.125 h∞ = 5 d of the
 interface; `--slip-friction MU_B` makes the grains there slide with Coulomb friction),
@@ -180,8 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--settling", metavar="DIR",
                     help="how fast DIR's front still changes: max |ΔH| (where H > 0.1), its ξ and "
                          "|ΔH|/Δt between consecutive snapshots, in the body (ξ more than 2 h_inf "
-                         "behind the last snapshot's H = 1/2 point) and the head; writes "
-                         "DIR/settling.json")
+                         "behind the last snapshot's H = 1/2 point) and the head, and the speeds "
+                         "of the H = 0.8, 1/2, 0.2 points, the tip and the length over the last "
+                         "10 snapshots; writes DIR/settling.json")
     ap.add_argument("--crossing", metavar="DIR",
                     help="the flow through the contour of DIR's checkpoint, measured again (the "
                          "pointwise max |u·n|/c and its means over bins of 0.5, 1 and 2 h_inf away "
@@ -225,6 +227,11 @@ def main(argv=None) -> int:
         for r in res["pairs"]:
             print(f"t {r['t_a']:g} -> {r['t_b']:g}: max |dH| {r['max_dH']:.3g} at xi {r['xi']:.3g} "
                   f"({r['rate']:.3g} per unit time); body {r['body']:.3g}, head {r['head']:.3g}")
+        v = res["track_rates"]
+        print(f"over t {v['t_first']:g}-{v['t_last']:g}, in h_inf per unit time: H = 0.8 at "
+              f"{v['xi_0.8']:+.3g}, 1/2 at {v['xi_0.5']:+.3g}, 0.2 at {v['xi_0.2']:+.3g}, the tip at "
+              f"{v['tip']:+.3g}; the length 0.2-0.8 {v['length']:+.3g}, the tip from H = 1/2 "
+              f"{v['tip_from_half']:+.3g}")
         return 0
     if a.average:
         res = average_front(a.average[0], float(a.average[1]))
@@ -1110,7 +1117,7 @@ def settling_of_run(out, behind: float = 2.0) -> dict:
     """`physics.twophase.settling` of out/transient_profiles.csv, split into the body (columns
     more than ``behind`` h∞ behind the last snapshot's H = 1/2 point) and the head (the rest)."""
     from continuum.physics.travelling import _crossing
-    from continuum.physics.twophase import settling
+    from continuum.physics.twophase import front_track, settling, track_rates
     path = os.path.join(out, "transient_profiles.csv")
     if not os.path.isfile(path):
         raise SystemExit(f"error: --settling: no transient_profiles.csv in {out}")
@@ -1122,7 +1129,13 @@ def settling_of_run(out, behind: float = 2.0) -> dict:
         pairs = settling(d["t"], d["xi"], d["h"], regions=[("body", -np.inf, split), ("head", split, np.inf)])
     except ValueError as e:
         raise SystemExit(f"error: --settling: {e}")
-    return {"xi_half": x_half, "split": split, "pairs": pairs}
+    track = front_track(d["t"], d["xi"], d["h"])
+    return {"xi_half": x_half, "split": split, "pairs": pairs, "track": track,
+            "track_rates": track_rates(track, TRACK_LAST)}
+
+
+#: `--settling`'s speeds of the H levels and of the tip are over the last 10 snapshots
+TRACK_LAST = 10
 
 
 GRID_MODE_TOL = 0.01

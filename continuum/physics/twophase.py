@@ -427,6 +427,56 @@ def settling(t, xi, h, h_min: float = 0.1, regions=()) -> list:
     return out
 
 
+TRACK_LEVELS = (0.8, 0.5, 0.2)
+
+
+def front_track(t, xi, h, levels=TRACK_LEVELS, tip_level: float = 0.02) -> list:
+    """Where each snapshot's front is (rows t, ξ, h of transient_profiles.csv): for each
+    snapshot, ξ where H crosses each of ``levels`` (the crossing nearest the tip), the tip
+    (`front_tip` at ``tip_level``), the length between the first and last level, and the tip's
+    distance ahead of the H = 1/2 point. Read together they say how a front that has not
+    settled is changing: the whole front moving through the frame (every point at one speed),
+    its length relaxing (the levels at different speeds), or its toe piling up or receding
+    against a still body (the tip alone)."""
+    from continuum.physics.travelling import _crossing
+    t, xi, h = (np.asarray(a, dtype=float) for a in (t, xi, h))
+    out = []
+    for tt in np.unique(t):
+        m = t == tt
+        x, hh = xi[m], h[m]
+        r = {"t": float(tt)}
+        for lv in levels:
+            try:
+                r[f"xi_{lv:g}"] = _crossing(x, hh, lv)
+            except ParameterError:
+                r[f"xi_{lv:g}"] = float("nan")
+        r["tip"] = front_tip(x, hh, tip_level)
+        r["length"] = r[f"xi_{levels[-1]:g}"] - r[f"xi_{levels[0]:g}"]
+        try:
+            r["tip_from_half"] = r["tip"] - _crossing(x, hh, 0.5)
+        except ParameterError:
+            r["tip_from_half"] = float("nan")
+        out.append(r)
+    return out
+
+
+def track_rates(track: list, last: int = 10) -> dict:
+    """Least-squares speed (h∞ per unit time) of each quantity of `front_track` over its last
+    ``last`` snapshots (NaN entries left out; NaN where fewer than 2 remain), with the window."""
+    rows = track[-last:]
+    if len(rows) < 2:
+        raise ValueError(f"track_rates: {len(rows)} snapshot(s); valid range is at least 2")
+    t = np.array([r["t"] for r in rows])
+    out = {"t_first": float(t[0]), "t_last": float(t[-1])}
+    for k in rows[0]:
+        if k == "t":
+            continue
+        v = np.array([r[k] for r in rows], dtype=float)
+        ok = np.isfinite(v)
+        out[k] = float(np.polyfit(t[ok], v[ok], 1)[0]) if ok.sum() >= 2 and np.ptp(t[ok]) > 0 else float("nan")
+    return out
+
+
 def grid_mode_amplitude(x, h, x_max: float) -> float:
     """Amplitude of the odd-even (grid-scale) mode of column depths h at columns x < x_max:
     a quarter of the largest |second difference| over consecutive columns. A smooth profile
