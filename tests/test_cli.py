@@ -125,6 +125,49 @@ def test_simulate_bad_input_before_any_compilation(tmp_path, extra, needle):
     assert not (tmp_path / "o").exists()  # nothing ran
 
 
+@pytest.mark.parametrize("table", ["[front]\nfroude = 2.0\n",
+                                   "[front]\nfroude = 2.0\n[twophase]\nt_end = 0.1\n"],
+                         ids=["moving_layer", "twophase"])
+@pytest.mark.parametrize("extra,needle", [
+    (["--mu0=-0.1"], "mu0 = -0.1: valid range is [0, inf)"),
+    (["--dmu=-0.2"], "delta_mu = -0.2: valid range is (0, inf)"),
+    (["--I0", "0"], "I0 = 0: valid range is (0, inf)"),
+    (["--phi", "1.5"], "phi = 1.5: valid range is (0, 1)"),
+    # a valid μ0 that leaves the case's θ = 27° without a steady flow: the flag reached the law
+    (["--mu0", "0.6"], "theta = 27: valid range is (30.96°, 43.53°)"),
+])
+def test_simulate_physics_flags_reach_both_drivers_before_any_compilation(tmp_path, table, extra, needle):
+    case = tmp_path / "c.toml"
+    case.write_text(table)
+    r = cli("simulate", str(case), "--out", str(tmp_path / "o"), *extra)
+    lines = [ln for ln in r.stderr.strip().splitlines() if "error" in ln]
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(lines) == 1 and needle in lines[0], r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_simulate_physics_flags_set_the_twophase_runs_physics():
+    # the two-phase driver's physics from a case table and every physics flag: the FrontCase
+    # built directly from the same values (h_inf from Fr at that law and θ)
+    import argparse
+    from continuum.commands.simulate import twophase_argv
+    from continuum.fem.twophase_run import build_parser, make_case
+    from continuum.front_case import FrontCase
+    flags = {"theta": 28.0, "mu0": 0.40, "dmu": 0.36, "I0": 0.37, "phi": 0.59, "d": 3e-4, "h_inf": None}
+    args = argparse.Namespace(resume=None, out="o", **flags)
+    a = build_parser().parse_args(twophase_argv(args, {"front": {"froude": 1.5}, "twophase": {"t_end": 1.0}}))
+    got = make_case(a)
+    ref = FrontCase(theta_deg=28.0, mu0=0.40, delta_mu=0.36, I0=0.37, phi=0.59, d=3e-4, froude=1.5)
+    for k in ("theta_deg", "mu0", "delta_mu", "I0", "phi", "d"):
+        assert getattr(got, k) == getattr(ref, k), k
+    assert got.h == pytest.approx(ref.h, rel=1e-12) and got.froude_number == pytest.approx(1.5, rel=1e-9)
+    # --h-inf instead of Fr: the depth is the flag's, Fr follows from it
+    args.h_inf = 2.0 * ref.h
+    got = make_case(build_parser().parse_args(twophase_argv(args, {"front": {"froude": 1.5}, "twophase": {}})))
+    assert got.h == pytest.approx(2.0 * ref.h, rel=1e-12)
+    assert got.froude_number == pytest.approx(3.0, rel=1e-9)      # Bagnold: ū ∝ h^(3/2), Fr ∝ h
+
+
 def test_simulate_case_file_errors(tmp_path):
     case = tmp_path / "c.toml"
     case.write_text("[front]\nfroude = 2.0\nh_film_over_d = 40.0\n")
@@ -146,7 +189,8 @@ def test_every_twophase_case_file_is_a_valid_run():
     import glob
     import os
     from continuum.commands.simulate import twophase_argv
-    from continuum.fem.twophase_run import build_parser, make_case, settings_from_args
+    from continuum.fem.twophase_run import (INFLOW_H_MIN, build_parser, make_case, settings_from_args,
+                                            theory_H_at_inflow)
     from continuum.front_case import PHYSICS_FLAGS, read_case_file
     args = argparse.Namespace(resume=None, out="o", **{f: None for f in PHYSICS_FLAGS})
     seen = {}
@@ -157,7 +201,9 @@ def test_every_twophase_case_file_is_a_valid_run():
             continue
         a = build_parser().parse_args(twophase_argv(args, table))
         settings_from_args(a)
-        make_case(a)
+        # each domain holds the seed's α = 5/4 front's tail to H = 0.99 (0.9937 at Fr 0.5, 0.9964
+        # at Fr 2, 0.9965 at Fr 3): none of the runs starts with the short-domain warning
+        assert theory_H_at_inflow(make_case(a), a.length_up) >= INFLOW_H_MIN, path
         seen[os.path.basename(path)] = a
     assert "front_fr05_refined.toml" in seen and "front_fr05_stationary.toml" in seen
     st, ref = seen["front_fr05_stationary.toml"], seen["front_fr05_refined.toml"]

@@ -932,13 +932,13 @@ def simulated_twophase(tmp_path_factory):
     p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out", str(out),
                         "--theta", "28"], env=ENV, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
-    return out, p.stdout
+    return out, p.stdout, p.stderr
 
 
 def test_simulate_runs_a_twophase_case_file_with_physics_overrides(simulated_twophase, tmp_path):
     # `continuum simulate` on a case file with a [twophase] table: the two-phase driver, its
     # options from the table, the physics from [front] and the flags (--theta overrides 27)
-    out, _ = simulated_twophase
+    out, _, stderr = simulated_twophase
     case = tmp_path / "bad.toml"
     s = json.loads((out / "summary.json").read_text())
     assert s["physics"]["theta_deg"] == 28.0 and s["physics"]["mu0"] == 0.41
@@ -973,6 +973,14 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(simulated_two
     assert x["binned"]["1"]["max"] == pytest.approx(b["max_away"], rel=1e-9, abs=1e-15)
     # the same physics, built directly: the same depth (h_inf from Fr at 28°)
     ref = FrontCase(theta_deg=28.0, froude=2.0)
+    # a 12 h_inf domain holds little of the Fr 2 front's tail: the run said so before it began,
+    # with the seed's α = 5/4 front's H at the inflow (from the theory directly: its H = 1/2
+    # point 12 h_inf ahead of the inflow, X = ξ (tan θ - μ0) in the theory's units)
+    th = ref.theory(1.25)
+    h_in = float(th.H_of_X(float(th.X(0.5)) - 12.0 * th.slope_excess))
+    assert h_in < 0.99 and s["theory_H_at_inflow"] == pytest.approx(h_in, rel=1e-12)
+    warn = [ln for ln in stderr.splitlines() if ln.startswith("warning: length_up = 12 h_inf")]
+    assert len(warn) == 1 and f"H = {h_in:.3f} there (< 0.99)" in warn[0], stderr
     assert s["h_inf"] == pytest.approx(ref.h, rel=1e-12)
     assert s["froude"] == pytest.approx(2.0, rel=1e-9)
     for body, word in (('[front]\nfroude = 2.0\nnz = 3\n[twophase]\n', "[front] nz = 3"),
@@ -1006,7 +1014,7 @@ def test_twophase_run_writes_fields_profiles_local_numbers_and_progress(simulate
     import xml.etree.ElementTree as ET
 
     from continuum.physics import bagnold
-    out, stdout = simulated_twophase
+    out, stdout, _ = simulated_twophase
     s = json.loads((out / "summary.json").read_text())
     case = FrontCase(eps_gamma=1e-3, delta_p=1e-3, **s["physics"])
     sc, h, c, st = case.scales, case.h, s["c_nondim"], s["settings"]

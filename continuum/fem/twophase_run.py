@@ -306,20 +306,19 @@ def main(argv=None) -> int:
             if rank0:
                 print(f"front_twophase: error: {err}", file=sys.stderr)
             return 2
-    os.makedirs(a.out, exist_ok=True)
     case = make_case(a)
     s = settings_from_args(a)
+    # the seed's α = 5/4 front at the inflow: below 0.99 the inflow's H = 1 shapes the front's
+    # tail (the issue asks that a domain 1.5 times longer change H by < 1%)
+    h_inflow = theory_H_at_inflow(case, a.length_up)
+    if h_inflow < INFLOW_H_MIN and rank0:
+        print(f"warning: length_up = {a.length_up:g} h_inf is shorter than the relaxation length: "
+              f"the alpha = 5/4 front has H = {h_inflow:.3f} there (< {INFLOW_H_MIN:g}), the inflow "
+              f"imposes 1", file=sys.stderr, flush=True)
+    os.makedirs(a.out, exist_ok=True)
     tp = TwoPhaseFront(case, s, comm=comm,
                        options=SolverOptions(max_it=40, rtol=a.newton_rtol, lag=a.lag))
     tp.initial_state()
-    # the seed's α = 5/4 front at the inflow: below 0.99 the inflow's H = 1 shapes the front's
-    # tail (the issue asks that a domain 1.5 times longer change H by < 1%)
-    th = case.theory(1.25)
-    h_inflow = float(th.H_of_X(-a.length_up * th.slope_excess + float(th.X(0.5))))
-    if h_inflow < 0.99 and rank0:
-        print(f"warning: length_up = {a.length_up:g} h_inf is shorter than the relaxation length: "
-              f"the alpha = 5/4 front has H = {h_inflow:.3f} there, the inflow imposes 1",
-              file=sys.stderr, flush=True)
     dofs = tp.W.dofmap.index_map.size_global * tp.W.dofmap.index_map_bs
     xg = np.linspace(-20.0, a.length_down, 8 * int(a.length_down + 20) + 1)
     zg = np.linspace(0.0, s.height, 61)
@@ -768,6 +767,17 @@ def args_of_checkpoint(path: str, overrides: dict | None = None):
     for k, v in {**saved, **(overrides or {})}.items():
         setattr(a, k, v)
     return a
+
+
+#: the seed's α = 5/4 front's H at the inflow below which the run warns that its domain is short
+INFLOW_H_MIN = 0.99
+
+
+def theory_H_at_inflow(case: FrontCase, length_up: float) -> float:
+    """H of the seed's α = 5/4 front at the case's Fr, ``length_up`` h∞ behind its H = 1/2
+    point: how much of the front's tail a domain of that length holds (the inflow imposes 1)."""
+    th = case.theory(1.25)
+    return float(th.H_of_X(-length_up * th.slope_excess + float(th.X(0.5))))
 
 
 def make_case(a) -> FrontCase:
