@@ -168,6 +168,27 @@ def test_simulate_physics_flags_set_the_twophase_runs_physics():
     assert got.froude_number == pytest.approx(3.0, rel=1e-9)      # Bagnold: ū ∝ h^(3/2), Fr ∝ h
 
 
+@pytest.mark.parametrize("line,needle", [
+    ("dt_max = 0.0", "dt_max = 0: valid range is (0, inf)"),
+    ("t_end = -1.0", "t_end = -1: valid range is (0, inf)"),
+    ("max_speed = 0.0", "max_speed = 0: valid range is (0, inf)"),
+    ('snap = "1,x"', "snap = x: valid range is comma-separated times >= 0"),
+    ("checkpoint_every = -2", "checkpoint_every = -2: valid range is [0, inf) steps"),
+    ("lag = 0", "lag = 0: valid range is [1, inf) Newton iterations"),
+    ("newton_rtol = 2.0", "newton_rtol = 2: valid range is (0, 1)"),
+])
+def test_simulate_twophase_march_arguments_checked_before_any_compilation(tmp_path, line, needle):
+    # the march's own arguments: a zero step would never end, a non-positive burst guard would
+    # stop at the first step; each is refused in one line before the output folder is made
+    case = tmp_path / "c.toml"
+    case.write_text(f"[front]\nfroude = 2.0\n[twophase]\n{line}\n")
+    r = cli("simulate", str(case), "--out", str(tmp_path / "o"))
+    lines = [ln for ln in r.stderr.strip().splitlines() if "error" in ln]
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(lines) == 1 and needle in lines[0], r.stderr
+    assert not (tmp_path / "o").exists()
+
+
 def test_simulate_case_file_errors(tmp_path):
     case = tmp_path / "c.toml"
     case.write_text("[front]\nfroude = 2.0\nh_film_over_d = 40.0\n")

@@ -1516,6 +1516,36 @@ def test_end_state_label_names_the_failed_criteria():
     crit["interface_speed"] = True
     assert state_suffix({"steady": False, "criteria": crit, "failure": "interrupted (SIGTERM)"}) == \
         " (transient, not a steady state)"
+    assert state_suffix({"steady": False, "criteria": crit, "failure": "t = 1.2, step 9: the flow bursts"}) == \
+        " (failed run's last state, not a steady state)"
+
+
+def test_a_run_that_fails_keeps_its_last_state_and_says_why(tmp_path):
+    # the burst guard at 1e-6 c stops the march after its first step (the seed's α = 1 front
+    # moves at once): exit code 1, the summary says when and why, not steady, and the state
+    # reached is kept (fields for ParaView, the end snapshot, the profiles; the figures' titles
+    # say "failed run's last state": `state_suffix`); no checkpoint is written from a failed state
+    case = tmp_path / "tp.toml"
+    case.write_text('[front]\nfroude = 2.0\n[twophase]\ndx = 0.5\nnz = 8\nlength_up = 12.0\n'
+                    'length_down = 10.0\nt_end = 0.3\nsnap = "0.3"\ncheckpoint_every = 0\n'
+                    'pictures = false\nmax_speed = 1e-6\n')
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, "-m", "continuum", "simulate", str(case), "--out", str(out)],
+                       env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 1, p.stderr[-2000:]
+    assert "Traceback" not in p.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["steps"] == 1 and s["steady"] is False and s["steady_literal"] is False
+    assert s["failure"].startswith(f"t = {s['t']:.3f}, step 1: the interface moves at ")
+    assert s["failure"].endswith("(> 1e-06 c): the flow bursts")
+    assert 0.0 < s["t"] < 0.3
+    assert (out / "fields.xdmf").is_file() and (out / "front_profile.csv").is_file()
+    assert (out / "profiles.csv").is_file() and not (out / "checkpoint.json").exists()
+    tr = np.genfromtxt(out / "transient_profiles.csv", delimiter=",", names=True)
+    assert np.unique(tr["t"]) == pytest.approx([s["t"]], rel=1e-12)
+    # and the terminal says it too (the run's last line)
+    last = json.loads(p.stdout.strip().splitlines()[-1])
+    assert last["failure"] == s["failure"] and last["steady"] is False
 
 
 def test_discontinuous_pressure_conserves_the_flows_mass_cell_by_cell():

@@ -306,6 +306,7 @@ def main(argv=None) -> int:
             if rank0:
                 print(f"front_twophase: error: {err}", file=sys.stderr)
             return 2
+    check_march_args(a)
     case = make_case(a)
     s = settings_from_args(a)
     # the seed's α = 5/4 front at the inflow: below 0.99 the inflow's H = 1 shapes the front's
@@ -780,6 +781,28 @@ def theory_H_at_inflow(case: FrontCase, length_up: float) -> float:
     return float(th.H_of_X(-length_up * th.slope_excess + float(th.X(0.5))))
 
 
+def check_march_args(a) -> None:
+    """The march's own arguments (the solver's are TwoPhaseSettings'): a ParameterError naming
+    the first bad one. A zero dt_max would never end, a non-positive max_speed would stop at the
+    first step as a burst, a snapshot time that is not a number would fail after the set-up."""
+    from continuum.errors import ParameterError, require_in, require_positive
+    require_positive("t_end", a.t_end)
+    require_positive("dt_max", a.dt_max)
+    require_positive("max_speed", a.max_speed)
+    require_in("newton_rtol", a.newton_rtol, 0.0, 1.0)
+    if a.checkpoint_every < 0:
+        raise ParameterError("checkpoint_every", a.checkpoint_every, "[0, inf) steps (0: none)")
+    if a.lag < 1:
+        raise ParameterError("lag", a.lag, "[1, inf) Newton iterations")
+    for tok in a.snap.split(","):
+        try:
+            v = float(tok)
+        except ValueError:
+            raise ParameterError("snap", tok.strip(), "comma-separated times >= 0") from None
+        if not v >= 0.0:
+            raise ParameterError("snap", tok.strip(), "comma-separated times >= 0")
+
+
 def make_case(a) -> FrontCase:
     """The run's physics: FrontCase's defaults, overridden by the flags given (None: default)."""
     kw = {f: getattr(a, k) for k, f in PHYSICS.items() if getattr(a, k) is not None}
@@ -1220,11 +1243,15 @@ def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) ->
 
 def state_suffix(summary: dict) -> str:
     """What the figures' titles say about the end state: nothing if it is steady; "at rest" with
-    the criteria it fails if only the interface has stopped; else "transient". (The contour's
-    crossing is not a criterion of `steady`: module docstring.)"""
+    the criteria it fails if only the interface has stopped; "failed" for a run stopped by a
+    failed solve or a burst (its last state); else "transient". (The contour's crossing is not
+    a criterion of `steady`: module docstring.)"""
     if summary.get("steady"):
         return ""
     crit = summary.get("criteria") or {}
+    failure = summary.get("failure")
+    if failure is not None and not failure.startswith("interrupted"):
+        return " (failed run's last state, not a steady state)"
     if summary.get("failure") is None and crit.get("interface_speed"):
         fails = [k.replace("_", " ") for k in ("column_flux", "volume") if not crit.get(k)]
         return " (at rest, not steady: " + ", ".join(fails) + ")"
