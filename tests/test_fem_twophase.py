@@ -1713,3 +1713,28 @@ def test_front_rheometry_of_a_dry_bed_front_recovers_the_imposed_law(fr, tmp_pat
     assert r3["balance"]["band"]["columns"] == b["columns"] - 1
     rheometry_figure(tmp_path / "r.png", r, case, "test")
     assert (tmp_path / "r.png").stat().st_size > 1000
+
+
+def test_the_stored_steady_fr05_front_resumes_to_its_documented_figure(tmp_path):
+    # validation/checkpoints/fr05 (the steady Fr 0.5 front of front_fr05_stationary.toml, t = 200)
+    # loads in today's code and, resumed at its own t, writes its outputs; its mean over
+    # t = 105-200 is Fig. data_rescaled's Fr 0.5 (docs/front.md: 0.0214 / 0.0454 from α = 1 / 5/4,
+    # 8.40 h∞ long), computed from the stored snapshots: the same numbers to round-off
+    import shutil
+    run = tmp_path / "fr05"
+    shutil.copytree(os.path.join(REPO, "validation", "checkpoints", "fr05"), run)
+    script = os.path.join(REPO, "validation", "front_twophase.py")
+    p = subprocess.run([sys.executable, script, "--resume", str(run), "--t-end", "200", "--no-pictures"],
+                       env=ENV, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    s = json.loads((run / "summary.json").read_text())
+    assert s["t"] == 200.0 and s["dofs"] == 58098 and s["steady"] is True and s["failure"] is None
+    p = subprocess.run([sys.executable, script, "--average", str(run), "100"], env=ENV,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    m = json.loads((run / "average.json").read_text())
+    assert m["times"] == [105.0, 120.0, 135.0, 150.0, 165.0, 180.0, 190.0, 200.0]
+    assert m["alpha_1"]["rms"] == pytest.approx(0.0214208, rel=1e-5)
+    assert m["alpha_1.25"]["rms"] == pytest.approx(0.0453986, rel=1e-5)
+    assert m["alpha_1"]["front_length_sim"] == pytest.approx(8.39717, rel=1e-5)
+    assert abs(m["drift"]) < 1e-4          # a steady front stands in its frame

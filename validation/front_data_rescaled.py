@@ -21,6 +21,10 @@ what can be compared). Writes results/front_data_rescaled/:
 Run:  python validation/front_data_rescaled.py RUN_DIR:T_MIN [RUN_DIR:T_MIN ...] [--out DIR]
       (the runs and their commands: docs/front.md, "The fronts by Froude number" and
       "Fig. data_rescaled with Q2–P1disc at every Fr")
+      python validation/front_data_rescaled.py --from-checkpoints [--out DIR]
+      (the runs stored in validation/checkpoints, `STORED_RUNS`: each copied to DIR/runs/NAME and
+      resumed at its own t, which writes its outputs, ~40 s each serial; then the figure. The runs
+      themselves took hours from their case files: their READMEs)
 """
 from __future__ import annotations
 
@@ -32,6 +36,42 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+#: the stored runs of Fig. data_rescaled with one model (validation/checkpoints/NAME, each from
+#: its case file) and the start of each one's averaging window: after its body has settled
+#: (docs/front.md, "Fig. data_rescaled with one model at Fr 0.5, 1 and 2")
+STORED_RUNS = (("fr05", 100.0), ("fr1", 152.0), ("fr2", 100.0))
+
+
+def stored_runs(out: str, names=STORED_RUNS) -> list:
+    """RUN_DIR:T_MIN of each stored run, its outputs written under out/runs/NAME by a resume at
+    the checkpoint's own t (a copy: a resume writes into its directory). A copy whose summary
+    is already at that t is reused."""
+    import shutil
+    import subprocess
+    args = []
+    for name, t_min in names:
+        src = os.path.join(HERE, "checkpoints", name)
+        if not os.path.isfile(os.path.join(src, "checkpoint.json")):
+            raise SystemExit(f"front_data_rescaled: error: stored run = {name}: valid range is a "
+                             f"directory of validation/checkpoints with checkpoint.json")
+        t_end = float(json.load(open(os.path.join(src, "checkpoint.json")))["front"]["t"])
+        dst = os.path.join(out, "runs", name)
+        done = os.path.join(dst, "summary.json")
+        if not (os.path.isfile(done) and abs(json.load(open(done))["t"] - t_end) < 1e-9):
+            shutil.rmtree(dst, ignore_errors=True)
+            shutil.copytree(src, dst)
+            print(f"{name}: resuming at its t = {t_end:g} -> {dst}", flush=True)
+            r = subprocess.run([sys.executable, os.path.join(HERE, "front_twophase.py"), "--resume", dst,
+                                "--t-end", f"{t_end:.12g}", "--no-pictures"],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                raise SystemExit(f"front_data_rescaled: error: stored run = {name}: its resume "
+                                 f"failed ({(r.stderr.strip().splitlines() or [''])[-1]})")
+        args.append(f"{dst}:{t_min:g}")
+    return args
 
 
 def load_run(arg: str) -> dict:
@@ -83,9 +123,16 @@ def model_label(m: dict | None) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs", nargs="+", metavar="RUN_DIR:T_MIN")
+    ap.add_argument("runs", nargs="*", metavar="RUN_DIR:T_MIN")
+    ap.add_argument("--from-checkpoints", action="store_true",
+                    help="the runs stored in validation/checkpoints (" +
+                         ", ".join(f"{n} from t = {t:g}" for n, t in STORED_RUNS) + ")")
     ap.add_argument("--out", default="results/front_data_rescaled")
     a = ap.parse_args(argv)
+    if bool(a.runs) == a.from_checkpoints:
+        ap.error("give RUN_DIR:T_MIN arguments or --from-checkpoints (one of the two)")
+    if a.from_checkpoints:
+        a.runs = stored_runs(a.out)
     runs = sorted((load_run(r) for r in a.runs), key=lambda r: r["summary"]["froude"])
     os.makedirs(a.out, exist_ok=True)
 
