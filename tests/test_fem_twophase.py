@@ -915,6 +915,12 @@ def test_data_rescaled_figure_of_time_means(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode != 0 and "Traceback" not in p.stderr
     assert p.stderr.strip().splitlines()[-1].startswith("front_data_rescaled: error: T_MIN = 70")
+    # runs or the stored ones, one of the two
+    for extra in ([], [f"{tmp_path / 'fr2'}:30", "--from-checkpoints"]):
+        p = subprocess.run([sys.executable, script, *extra], env=ENV, capture_output=True, text=True,
+                           timeout=120)
+        assert p.returncode == 2 and "Traceback" not in p.stderr
+        assert "give RUN_DIR:T_MIN arguments or --from-checkpoints" in p.stderr
 
 
 @pytest.fixture(scope="module")
