@@ -56,6 +56,35 @@ def test_smoothed_layer_tends_to_bagnold():
     assert errs[2] < 1e-3                                          # measured 8.0e-4
 
 
+def test_cls_layer_integral_and_stress_balance_and_its_bagnold_limit():
+    """The flat layer with the conservative interface's ψ = 1/(1 + e^{-φ/ε}): G = ∫ψ by
+    quadrature, the stress balance (L) pointwise with ψ for H, and ε -> 0 towards the Bagnold
+    profile of the grains' weight in the light fluid (the tanh's tails decay as e^{-|φ|/ε})."""
+    from continuum.physics.twophase import cls_integral, cls_profile
+    eps = 0.04
+    for s_ in (-0.3, -0.05, 0.0, 0.02, 0.2, 1.0):
+        G, _ = integrate.quad(lambda p: float(cls_profile(p, eps)), -2.0, s_, points=[0.0], epsabs=1e-14)
+        assert cls_integral(s_, eps) == pytest.approx(G, abs=1e-12)
+    assert cls_integral(1.0, eps) == pytest.approx(1.0, abs=1e-10)     # a flat interface keeps its depth
+    w, r, eta_a, ge0, dp = 0.04, 1e-3, 1e-2, 1e-2, 1e-3
+    z = np.array([0.1, 0.5, 0.9, 0.96, 1.0, 1.03, 1.2])
+    gd = layer_shear_rate(z, THETA, RHEO, 0.0234, 0.6, w, r, eta_a, ge0, dp, shape="cls")
+    G, H = cls_integral(1 - z, w), cls_profile(1 - z, w)
+    p = (1 - r) * math.cos(THETA) * G
+    pp = 0.5 * (p + np.sqrt(p * p + dp * dp))
+    ge = np.sqrt(gd * gd + ge0 * ge0)
+    I = 0.0234 * ge / np.sqrt(0.6 * pp)
+    tau = ((1 - H) * eta_a + H * RHEO.mu(I) * pp / ge) * gd
+    assert np.allclose(tau, (1 - r) * math.sin(THETA) * G, rtol=1e-10, atol=1e-14)
+    d = 0.0234
+    zz = np.linspace(0.0, 1.0, 21)
+    ub = bagnold.velocity_profile(zz, 1.0, THETA, d, RHEO, 0.6, g=1.0 - r)
+    errs = [np.abs(layer_velocity(zz, THETA, RHEO, d, 0.6, e, r, 1e-3, 1e-5, 1e-4, shape="cls") - ub).max()
+            / ub.max() for e in (0.01, 0.005, 0.0025)]
+    rates = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))     # measured 1.77, 1.79
+    assert np.all(rates > 1.5) and errs[2] < 1.2e-3                # measured 1.11e-3
+
+
 def test_zero_contour_and_distance_are_exact_for_a_linear_field():
     xs, zs = np.linspace(0, 2, 9), np.linspace(0, 1, 6)
     X, Z = np.meshgrid(xs, zs, indexing="ij")

@@ -51,13 +51,26 @@ def heaviside_integral(s, w: float):
     return np.where(s < -w, 0.0, np.where(s > w, s, mid))
 
 
+def cls_integral(s, eps: float):
+    """G(s) = ∫_{-∞}^{s} ψ(φ) dφ of `cls_profile`: ε log(1 + e^{s/ε}), → s for s ≫ ε."""
+    return eps * np.logaddexp(0.0, np.asarray(s, dtype=float) / eps)
+
+
+#: the interface's shapes of the flat layer (L): H(φ) and G for the level set's (H) of half-width
+#: w, or the conservative interface's ψ = `cls_profile` of width ε = w (its band: ±12 ε)
+LAYER_SHAPES = {"heaviside": (heaviside, heaviside_integral, 1.0),
+                "cls": (cls_profile, cls_integral, 12.0)}
+
+
 def layer_shear_rate(z, theta: float, rheology, d_over_h: float, phi: float, w: float, r: float,
-                     eta_a: float, eps: float, delta_p: float):
-    """γ̇(z) of the smoothed flat layer (L), nondimensional (units sqrt(g/h))."""
+                     eta_a: float, eps: float, delta_p: float, shape: str = "heaviside"):
+    """γ̇(z) of the smoothed flat layer (L), nondimensional (units sqrt(g/h)); ``shape``: the
+    interface's profile (`LAYER_SHAPES`; "cls": ψ of the conservative interface, width w)."""
     z = np.atleast_1d(np.asarray(z, dtype=float))
     out = np.zeros(z.shape)
-    G = heaviside_integral(1.0 - z, w)
-    Hz = heaviside(1.0 - z, w)
+    prof, integral, _ = LAYER_SHAPES[shape]
+    G = integral(1.0 - z, w)
+    Hz = prof(1.0 - z, w)
     for i, (g, hz) in enumerate(zip(G, Hz)):
         tau = (1.0 - r) * math.sin(theta) * g
         if tau <= 0.0:
@@ -78,16 +91,19 @@ def layer_shear_rate(z, theta: float, rheology, d_over_h: float, phi: float, w: 
 
 
 def layer_velocity(z, theta: float, rheology, d_over_h: float, phi: float, w: float, r: float,
-                   eta_a: float, eps: float, delta_p: float, n_gauss: int = 8, n_sub: int = 64):
-    """u(z) = ∫_0^z γ̇ of (L): composite Gauss quadrature with breakpoints at 1 ± w."""
+                   eta_a: float, eps: float, delta_p: float, n_gauss: int = 8, n_sub: int = 64,
+                   shape: str = "heaviside"):
+    """u(z) = ∫_0^z γ̇ of (L): composite Gauss quadrature with breakpoints at 1 ± the band's
+    half-width (w for the level set's H, 12 w for the conservative interface's ψ)."""
     z = np.atleast_1d(np.asarray(z, dtype=float))
     xg, wg = np.polynomial.legendre.leggauss(n_gauss)
-    brk = np.unique(np.clip([0.0, 1.0 - w, 1.0, 1.0 + w, max(z.max(), 1.0 + w)], 0.0, None))
+    b = LAYER_SHAPES[shape][2] * w
+    brk = np.unique(np.clip([0.0, 1.0 - b, 1.0, 1.0 + b, max(z.max(), 1.0 + b)], 0.0, None))
     edges = np.unique(np.concatenate([np.linspace(a, b, n_sub + 1) for a, b in zip(brk[:-1], brk[1:])]))
     a, b = edges[:-1, None], edges[1:, None]
     zq = (0.5 * (a + b) + 0.5 * (b - a) * xg).ravel()
     wq = (0.5 * (b - a) * wg).ravel()
-    gq = layer_shear_rate(zq, theta, rheology, d_over_h, phi, w, r, eta_a, eps, delta_p)
+    gq = layer_shear_rate(zq, theta, rheology, d_over_h, phi, w, r, eta_a, eps, delta_p, shape)
     # cumulative integral at the edges, then the partial last interval for each z
     cell = (gq * wq).reshape(-1, n_gauss).sum(axis=1)
     cum = np.concatenate([[0.0], np.cumsum(cell)])
@@ -99,7 +115,7 @@ def layer_velocity(z, theta: float, rheology, d_over_h: float, phi: float, w: fl
         if zi > lo:
             zz = 0.5 * (lo + zi) + 0.5 * (zi - lo) * xg
             out[i] = cum[k] + 0.5 * (zi - lo) * np.dot(wg, layer_shear_rate(
-                zz, theta, rheology, d_over_h, phi, w, r, eta_a, eps, delta_p))
+                zz, theta, rheology, d_over_h, phi, w, r, eta_a, eps, delta_p, shape))
         else:
             out[i] = cum[k]
     return out
