@@ -28,17 +28,22 @@ def test_heaviside_symmetric_and_its_integral_by_quadrature():
     assert heaviside_integral(1.0, w) == pytest.approx(1.0, abs=1e-15)
 
 
-def test_smoothed_layer_balances_the_stress_pointwise():
-    w, r, eta_a, eps, dp = 0.05, 1e-3, 1e-3, 1e-3, 1e-3
-    z = np.array([0.1, 0.5, 0.9, 0.96, 1.0, 1.03])
-    gd = layer_shear_rate(z, THETA, RHEO, 0.0234, 0.6, w, r, eta_a, eps, dp)
-    G, H = heaviside_integral(1 - z, w), heaviside(1 - z, w)
+def _assert_layer_balances_the_stress(z, w, r, eta_a, eps, dp, shape, G, H):
+    # (L) at each z: the stress of γ̇ = layer_shear_rate is the weight above, G the grain depth
+    gd = layer_shear_rate(z, THETA, RHEO, 0.0234, 0.6, w, r, eta_a, eps, dp, shape=shape)
     p = (1 - r) * math.cos(THETA) * G
     pp = 0.5 * (p + np.sqrt(p * p + dp * dp))
     ge = np.sqrt(gd * gd + eps * eps)
     I = 0.0234 * ge / np.sqrt(0.6 * pp)
     tau = ((1 - H) * eta_a + H * RHEO.mu(I) * pp / ge) * gd
     assert np.allclose(tau, (1 - r) * math.sin(THETA) * G, rtol=1e-10, atol=1e-14)
+
+
+def test_smoothed_layer_balances_the_stress_pointwise():
+    w = 0.05
+    z = np.array([0.1, 0.5, 0.9, 0.96, 1.0, 1.03])
+    _assert_layer_balances_the_stress(z, w, 1e-3, 1e-3, 1e-3, 1e-3, "heaviside",
+                                      heaviside_integral(1 - z, w), heaviside(1 - z, w))
 
 
 def test_smoothed_layer_tends_to_bagnold():
@@ -66,17 +71,10 @@ def test_cls_layer_integral_and_stress_balance_and_its_bagnold_limit():
         G, _ = integrate.quad(lambda p: float(cls_profile(p, eps)), -2.0, s_, points=[0.0], epsabs=1e-14)
         assert cls_integral(s_, eps) == pytest.approx(G, abs=1e-12)
     assert cls_integral(1.0, eps) == pytest.approx(1.0, abs=1e-10)     # a flat interface keeps its depth
-    w, r, eta_a, ge0, dp = 0.04, 1e-3, 1e-2, 1e-2, 1e-3
     z = np.array([0.1, 0.5, 0.9, 0.96, 1.0, 1.03, 1.2])
-    gd = layer_shear_rate(z, THETA, RHEO, 0.0234, 0.6, w, r, eta_a, ge0, dp, shape="cls")
-    G, H = cls_integral(1 - z, w), cls_profile(1 - z, w)
-    p = (1 - r) * math.cos(THETA) * G
-    pp = 0.5 * (p + np.sqrt(p * p + dp * dp))
-    ge = np.sqrt(gd * gd + ge0 * ge0)
-    I = 0.0234 * ge / np.sqrt(0.6 * pp)
-    tau = ((1 - H) * eta_a + H * RHEO.mu(I) * pp / ge) * gd
-    assert np.allclose(tau, (1 - r) * math.sin(THETA) * G, rtol=1e-10, atol=1e-14)
-    d = 0.0234
+    _assert_layer_balances_the_stress(z, eps, 1e-3, 1e-2, 1e-2, 1e-3, "cls",
+                                      cls_integral(1 - z, eps), cls_profile(1 - z, eps))
+    d, r = 0.0234, 1e-3
     zz = np.linspace(0.0, 1.0, 21)
     ub = bagnold.velocity_profile(zz, 1.0, THETA, d, RHEO, 0.6, g=1.0 - r)
     errs = [np.abs(layer_velocity(zz, THETA, RHEO, d, 0.6, e, r, 1e-3, 1e-5, 1e-4, shape="cls") - ub).max()
