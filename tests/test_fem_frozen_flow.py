@@ -91,7 +91,8 @@ def test_the_diffuse_contact_point_creeps_ahead_of_the_flows_stagnation_point_at
     # front the flow must cross the contour there to hold it, as the contact zone's 0.1 c does
     v = [run_wedge(FrozenWedge(nz=nz, t_end=8.0)) for nz in (10, 20)]
     assert 0.1 < v[0]["contact_speed"] < 0.2 and 0.04 < v[1]["contact_speed"] < 0.1
-    assert 1.5 < v[0]["contact_speed"] / v[1]["contact_speed"] < 2.6
+    # first order in the cell: halving it halves the creep (measured 0.1357 / 0.0693 = 1.959)
+    assert v[0]["contact_speed"] / v[1]["contact_speed"] == pytest.approx(2.0, rel=0.05)
     assert all(abs(r["volume_defect"]) < 1e-12 for r in v)
     # the speed is set by ε in h∞, not by the cells: nz 10 with ε a quarter cell (the ε of nz 20's
     # half cell) creeps as nz 20 does (0.072 against 0.073 c, sixteenth session)

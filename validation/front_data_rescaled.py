@@ -41,7 +41,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 HERE = os.path.dirname(os.path.abspath(__file__))
 #: the stored runs of Fig. data_rescaled with one model (validation/checkpoints/NAME, each from
 #: its case file) and the start of each one's averaging window: after its body has settled
-#: (docs/front.md, "Fig. data_rescaled with one model at Fr 0.5, 1 and 2")
+#: (docs/front.md, "Fig. data_rescaled with one model at Fr 0.5, 1 and 2" and "Fr 3 continued
+#: with one model")
 STORED_RUNS = (("fr05", 100.0), ("fr1", 152.0), ("fr2", 100.0), ("fr3", 120.0))
 
 

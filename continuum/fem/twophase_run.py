@@ -1252,7 +1252,7 @@ def state_suffix(summary: dict) -> str:
     failure = summary.get("failure")
     if failure is not None and not failure.startswith("interrupted"):
         return " (failed run's last state, not a steady state)"
-    if summary.get("failure") is None and crit.get("interface_speed"):
+    if failure is None and crit.get("interface_speed"):
         fails = [k.replace("_", " ") for k in ("column_flux", "volume") if not crit.get(k)]
         return " (at rest, not steady: " + ", ".join(fails) + ")"
     return " (transient, not a steady state)"

@@ -97,8 +97,8 @@ def layer_velocity(z, theta: float, rheology, d_over_h: float, phi: float, w: fl
     half-width (w for the level set's H, 12 w for the conservative interface's ψ)."""
     z = np.atleast_1d(np.asarray(z, dtype=float))
     xg, wg = np.polynomial.legendre.leggauss(n_gauss)
-    b = LAYER_SHAPES[shape][2] * w
-    brk = np.unique(np.clip([0.0, 1.0 - b, 1.0, 1.0 + b, max(z.max(), 1.0 + b)], 0.0, None))
+    band = LAYER_SHAPES[shape][2] * w
+    brk = np.unique(np.clip([0.0, 1.0 - band, 1.0, 1.0 + band, max(z.max(), 1.0 + band)], 0.0, None))
     edges = np.unique(np.concatenate([np.linspace(a, b, n_sub + 1) for a, b in zip(brk[:-1], brk[1:])]))
     a, b = edges[:-1, None], edges[1:, None]
     zq = (0.5 * (a + b) + 0.5 * (b - a) * xg).ravel()
@@ -456,22 +456,19 @@ def front_track(t, xi, h, levels=TRACK_LEVELS, tip_level: float = 0.02) -> list:
     against a still body (the tip alone)."""
     from continuum.physics.travelling import _crossing
     t, xi, h = (np.asarray(a, dtype=float) for a in (t, xi, h))
+    def cross(x, hh, lv):
+        try:
+            return _crossing(x, hh, lv)
+        except ParameterError:      # no front in this snapshot
+            return float("nan")
     out = []
     for tt in np.unique(t):
         m = t == tt
         x, hh = xi[m], h[m]
-        r = {"t": float(tt)}
-        for lv in levels:
-            try:
-                r[f"xi_{lv:g}"] = _crossing(x, hh, lv)
-            except ParameterError:
-                r[f"xi_{lv:g}"] = float("nan")
+        r = {"t": float(tt), **{f"xi_{lv:g}": cross(x, hh, lv) for lv in levels}}
         r["tip"] = front_tip(x, hh, tip_level)
         r["length"] = r[f"xi_{levels[-1]:g}"] - r[f"xi_{levels[0]:g}"]
-        try:
-            r["tip_from_half"] = r["tip"] - _crossing(x, hh, 0.5)
-        except ParameterError:
-            r["tip_from_half"] = float("nan")
+        r["tip_from_half"] = r["tip"] - (r["xi_0.5"] if "xi_0.5" in r else cross(x, hh, 0.5))
         out.append(r)
     return out
 
