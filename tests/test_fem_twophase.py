@@ -732,6 +732,29 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         assert np.allclose(ha[k], hb[k], rtol=tol, atol=atol, equal_nan=True), k
     sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
     assert sa["steps"] == sb["steps"] == 21 and sa["t"] == sb["t"]
+    # the outflow by boundary is carried by the checkpoint: the resumed run's count is the
+    # straight run's
+    assert sa["mass_error"] == pytest.approx(sb["mass_error"], rel=1e-9, abs=1e-14)
+    if interface == "conservative":
+        assert sa["grain_outflow"]["since_t"] == sb["grain_outflow"]["since_t"] == 0.0
+        for k in ("in", "top", "down", "bed"):
+            assert sb["grain_outflow"][k] == pytest.approx(sa["grain_outflow"][k], rel=1e-9, abs=1e-14), k
+    if interface == "conservative" and ranks == 1:
+        # a resume at its own t takes no step and writes the outputs of the loaded state: the
+        # diagnostics that read the advecting velocity read the state's (they read 0 before).
+        # The inflow's incoming flux is the Dirichlet profile's, the same to round-off; the
+        # contour's crossing is the end velocity's instead of the last step's start (O(dt))
+        import shutil
+        b0 = tmp_path / "b0"
+        shutil.copytree(b, b0)
+        run([], "--t-end", "0.6", "--resume", str(b0))
+        s0 = json.loads((b0 / "summary.json").read_text())
+        assert s0["steps"] == 21
+        bb, b0b = sb["boundary_budget"], s0["boundary_budget"]
+        assert bb["in_grain_in"] < -0.1 and b0b["in_grain_in"] == pytest.approx(bb["in_grain_in"], rel=1e-10)
+        assert b0b["in_grain_out"] == pytest.approx(bb["in_grain_out"], rel=0.05)
+        nb, nb0 = sb["normal_velocity_binned"]["max_away"], s0["normal_velocity_binned"]["max_away"]
+        assert nb > 0 and nb0 == pytest.approx(nb, rel=0.2)
     # the snapshot between the resume point and the end is there (a resume without --snap once
     # fell back to the default times and left it out)
     tb = np.unique(np.genfromtxt(b / "transient_profiles.csv", delimiter=",", names=True)["t"])
@@ -1124,6 +1147,11 @@ def test_twophase_run_writes_fields_profiles_local_numbers_and_progress(simulate
                        timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]
     assert f"wrote {tmp_path / 'front_I_streamlines.png'}" in p.stdout
+    # the summary's lines: the mass error over the run and where the grains went
+    summ = json.loads((out / "summary.json").read_text())
+    assert f"mass error = {summ['mass_error']}" in p.stdout
+    if summ["grain_outflow"] is not None:
+        assert f"grain volume out since t = 0.0: in {summ['grain_outflow']['in']:.3g}" in p.stdout
     import matplotlib.image as mpimg
     img = mpimg.imread(tmp_path / "front_I_streamlines.png")[..., :3]
     assert img.shape[0] > 400 and img.shape[1] > 1000 and np.std(img) > 0.05
@@ -1460,6 +1488,32 @@ def test_boundary_budget_splits_the_transports_boundary_flux():
     assert sum(b.values()) == pytest.approx(tp.transport_flux(), abs=1e-14)
     assert b["in_grain_out"] > 0.05 and b["in_grain_in"] < -0.05 and b["in_air_in"] < -1e-3
     assert b["bed_out"] == 0.0 and b["down_in"] == 0.0
+
+
+def test_grains_carried_out_through_the_top_are_a_mass_error_not_a_closure_defect():
+    # ψ lifted by a prescribed uniform upward flow leaves through the top: the transport's
+    # bookkeeping closes (V_target follows its boundary flux), so the closure cannot see it; the
+    # outflow by boundary locates it and mass_error (the volume's change from volume0: no
+    # boundary but the inflow's edge may carry grains) reports it. The Fr 2 and Fr 3 fronts
+    # lost 0.3% and 0.6% of their grains that way while their closure read 1e-13
+    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+    tp = TwoPhaseFront(case, TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5,
+                                              nz=8, interface="conservative"))
+    tp.initial_state()
+    tp.set_flow(lambda x: np.vstack([0.0 * x[0], 0.5 + 0.0 * x[0]]))
+    for n in range(1, 41):
+        tp.interface_step(0.05)
+        tp.accept(0.05, n)
+    out = tp.V_out
+    assert set(out) == {"in", "top", "down", "bed"} and tp.V_out_since == 0.0
+    assert out["top"] > 0.3 * tp.volume0      # lifted by 1 h∞: what was above z = 0.5 is out
+    assert abs(out["in"]) < 1e-12 and abs(out["down"]) < 1e-12 and out["bed"] == 0.0
+    assert sum(out.values()) == pytest.approx(tp.volume0 - tp.V_target, rel=1e-12)
+    assert abs(tp.volume_defect) < 1e-12
+    assert tp.mass_error() == pytest.approx(-out["top"] / tp.volume0, rel=1e-9)
+    # a new count from a state (--start-from)
+    tp.restart_volume_count()
+    assert tp.mass_error() == 0.0 and tp.V_out == {} and tp.V_out_since == pytest.approx(2.0)
 
 
 def test_level_set_volume_bookkeeping_takes_the_inflow_grains_below_z_1():

@@ -340,6 +340,7 @@ class TwoPhaseFront:
         self._levelset_forms()
         self._columns()
         self.t = 0.0
+        self.V_out, self.V_out_since = {}, 0.0     # grain volume out by boundary (`accept`)
         self.n_trapped = 0
 
     # ------------------------------------------------------------ set-up
@@ -603,6 +604,16 @@ class TwoPhaseFront:
         self.cls_b = compat.create_vector(self.cls_L)
         self.cls_ksp = ksp_of(self.cls_A)
         self.cls_flux_form = compat.form(boundary(0.5 * (self.psi + self.psi_n)))
+        # the step's flux split by boundary (in: the inflow's edge, grains and light fluid; top,
+        # down, bed): where the grain volume goes (`V_out`). Only the inflow's edge may carry
+        # grains; at Fr 2 and 3 ψ's tail leaves through the top (docs/front.md, "Where the Fr 2
+        # and Fr 3 fronts' grains go")
+        groups = {}
+        for name, tag in self.tags.items():
+            groups.setdefault(name.split("_")[0], []).append(tag)
+        mid_now = 0.5 * (self.psi + self.psi_n)
+        self._cls_flux_by = {g: compat.form(sum((un_out * mid_now + un_in * inflow_value.get(tag, zero)) * ds(tag)
+                                                for tag in tags)) for g, tags in groups.items()}
         # the same flux split by boundary and direction, on the current ψ (`boundary_budget`;
         # compiled there, on first use: a run asks for it once)
         self._boundary_exprs = {}
@@ -827,6 +838,7 @@ class TwoPhaseFront:
         self.phi_n.x.array[:] = self.phi.x.array
         self.V_target = self.volume0 = self.volume()
         self.volume_defect, self.shift = 0.0, 0.0
+        self.V_out, self.V_out_since = {}, self.t
 
     def initial_layer(self):
         """The verification layer's start: φ = 1 - z, the Bagnold profile below the interface
@@ -907,6 +919,21 @@ class TwoPhaseFront:
     def volume(self) -> float:
         return self.comm.allreduce(fem.assemble_scalar(self.volume_form), op=MPI.SUM)
 
+    def mass_error(self) -> float:
+        """The grain volume's change since ``volume0`` (the run's start, or its remap or
+        --start-from), relative: the issue's "mass conserved over the run". In the front's frame
+        the inflow's net grain flux is zero (the Bagnold profile minus c = ū) and no other
+        boundary may carry grains, so the volume in Ω is constant; ``volume_defect`` is the
+        transport's closure against its own boundary fluxes, which a loss through the top
+        does not change (collective)."""
+        return self.volume() / self.volume0 - 1.0
+
+    def restart_volume_count(self) -> None:
+        """The mass error and the boundaries' outflow count from here (a new run from another
+        run's state); the transport's bookkeeping (V_target) is kept."""
+        self.volume0 = self.volume()
+        self.V_out, self.V_out_since = {}, self.t
+
     def boundary_flux(self) -> float:
         """Grain volume leaving Ω per unit time, ∫ H(φ) u·n ds."""
         return self.comm.allreduce(fem.assemble_scalar(self.flux_form), op=MPI.SUM)
@@ -925,12 +952,18 @@ class TwoPhaseFront:
             total += step
         return total
 
-    def advect(self, dt):
-        self.dt_c.value = dt
+    def set_advecting_velocity(self) -> None:
+        """u_ls, the interface's advecting velocity, from the current U (what `advect` does
+        first; also after a checkpoint is loaded, so that the diagnostics that read u_ls
+        (`boundary_budget`, the contour's normal velocity) describe the loaded state, not 0)."""
         self.u_ls.interpolate(self.U.sub(0))
         a = self.u_ls.x.array.reshape(-1, 2)
         a[self._ls_low, 0] = a[self._ls_src, 0]   # the streamwise component only: w = 0 on the bed
         self.u_ls.x.scatter_forward()
+
+    def advect(self, dt):
+        self.dt_c.value = dt
+        self.set_advecting_velocity()
         if self.conservative:
             self.psi_n.x.array[:] = self.psi.x.array
             self._solve_into(self.cls_A, self.cls_b, self.cls_a, self.cls_L, self.cls_ksp, self.psi)
@@ -1003,6 +1036,8 @@ class TwoPhaseFront:
         self.phi_n.x.array[:] = self.phi.x.array
         self.advect(dt)
         self._pending_flux = self.transport_flux() * dt   # exactly the discrete (2c)'s
+        self._pending_by = {g: self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) * dt
+                            for g, f in self._cls_flux_by.items()}
         # n of (C) from the distance at the start of the step: the contour has moved by
         # |u| dt ≲ 0.03 h∞, the profile spans ~0.2 (a second distance per step cost 9%).
         # Δτ ∝ dt: (C) is a rate, so that a short step (landing on a snapshot time) is not
@@ -1028,6 +1063,8 @@ class TwoPhaseFront:
         self.V_target -= self._pending_flux
         rate = self.interface_speed(dt)
         if self.conservative:     # nothing to correct: the defect is the scheme's, measured
+            for g, v in self._pending_by.items():
+                self.V_out[g] = self.V_out.get(g, 0.0) + v
             self.volume_defect = self.volume() / self.V_target - 1.0
             return rate
         if n_step % self.s.reinit_every == 0:
@@ -1195,7 +1232,8 @@ class TwoPhaseFront:
         os.replace(tmp, d / f"checkpoint.{r}.npz")
         if r == 0:
             full = {"ranks": self.comm.size, "ndofs": int(self.W.dofmap.index_map.size_global),
-                    "front": {k: getattr(self, k) for k in self._SCALARS}, **meta}
+                    "front": {**{k: getattr(self, k) for k in self._SCALARS},
+                              "V_out": self.V_out, "V_out_since": self.V_out_since}, **meta}
             with open(d / "checkpoint.tmp.json", "w") as fh:
                 json.dump(full, fh, default=float)
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
@@ -1239,12 +1277,18 @@ class TwoPhaseFront:
         for k in self._SCALARS:
             v = meta["front"][k]
             setattr(self, k, int(v) if k == "n_trapped" else float(v))
+        # the outflow by boundary (checkpoints before the twenty-second session: counted from
+        # the loaded state; the volume's change before it is in mass_error all the same)
+        self.V_out = {g: float(v) for g, v in meta["front"].get("V_out", {}).items()}
+        self.V_out_since = float(meta["front"].get("V_out_since", self.t))
         if remap:
             # the old mesh's tracked volume is not this mesh's integral of the same state
             v_old = self.V_target
             self.V_target = self.volume0 = self.volume()
             self.volume_defect, self.shift = 0.0, 0.0
+            self.V_out, self.V_out_since = {}, self.t
             self.remap_volume_change = self.V_target / v_old - 1.0
+        self.set_advecting_velocity()
         return meta
 
     def _remap_pressure(self, parts, where, extend_upstream, old_dg) -> None:

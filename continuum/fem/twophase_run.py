@@ -349,6 +349,7 @@ def main(argv=None) -> int:
     elif a.start_from:
         # the state and the stepping (BDF2 levels, dt) of the checkpoint; this run's history
         L = tp.load_checkpoint(a.start_from, remap=a.remap, extend_upstream=a.extend_upstream)["loop"]
+        tp.restart_volume_count()      # this run's mass error, not the source run's
         n, dt_nom, dt_prev = L["n"], L["dt_nom"], L["dt_prev"]
         times = [t for t in times if t > tp.t + 1e-9]
         if rank0:
@@ -478,9 +479,12 @@ def main(argv=None) -> int:
     # the column flux: with the conservative interface the step's exact column budget (the
     # grains' flux across each column relative to the inflow's: `TwoPhaseFront.column_budget`)
     q_key = "flux_max" if tp.conservative else "q_max"
+    mass_error = tp.mass_error()
     crit = {"interface_speed": last.get("interface_speed", np.inf) < 1e-3,
             "column_flux": last.get(q_key, np.inf) < 1e-3 * tp.c,
-            "volume": abs(last.get("volume_defect", np.inf)) < 1e-3,
+            # the grains kept over the run (not the transport's closure: a loss through the
+            # top closes; docs/front.md, "Where the Fr 2 and Fr 3 fronts' grains go")
+            "volume": abs(mass_error) < 1e-3,
             # the flow through the interface, |u·n|/c on the contour (the interface's own speed
             # can vanish while the compression holds the contour against the flow)
             "normal_velocity": last.get("un_max", np.inf) < 1e-3}
@@ -498,7 +502,12 @@ def main(argv=None) -> int:
         # the issue's four criteria as written, the pointwise crossing included
         "steady_literal": bool(failure is None and all(crit.values())),
         "criteria": crit, "last": last, "settings": s.__dict__, "slip_friction": tp.slip_friction,
-        "kinematic_residual": last.get("interface_speed"), "mass_error": last.get("volume_defect"),
+        "kinematic_residual": last.get("interface_speed"), "mass_error": mass_error,
+        # the transport's closure against its own boundary fluxes (round-off), and the grain
+        # volume that left by each boundary since `since_t` (in: the inflow's edge, the only
+        # one grains may cross; before the twenty-second session's checkpoints not counted)
+        "transport_closure": tp.volume_defect,
+        "grain_outflow": ({"since_t": tp.V_out_since, **tp.V_out} if tp.conservative else None),
         "wall_time_s": time.perf_counter() - t0,
         "theory_H_at_inflow": h_inflow,
         # the H = 1/2 point (m, in the front's frame: `continuum inspect` centres its picture there)
@@ -648,6 +657,14 @@ def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) ->
         row["psi_min"], row["psi_max"] = tp.psi_bounds()
         row["mist"] = tp.mist()
         row["flow_volume_defect"] = tp.flow_volume() / tp.volume() - 1.0
+        # the grain volume leaving Ω per unit time: the step's own (V_target's bookkeeping) and,
+        # on the current ψ, by boundary (a loss is located by them; docs/front.md, "Where the
+        # Fr 2 front's grains go")
+        row["outflow"] = tp._pending_flux / dt
+        row["mass_error"] = tp.mass_error()
+        bb = tp.boundary_budget()
+        for name in ("in", "top", "down", "bed"):
+            row[f"outflow_{name}"] = sum(v for k, v in bb.items() if k.split("_")[0] == name)
         row.update(budget_row(tp.column_budget(), wet))
     return row
 

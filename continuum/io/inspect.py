@@ -146,8 +146,12 @@ def summary_lines(result_dir) -> list[str]:
         crit = s.get("criteria") or {}
         lines = [f"steady: {s.get('steady')} (failed: {', '.join(k for k, v in crit.items() if not v) or 'none'}), "
                  f"t = {s.get('t')}, {s.get('steps')} steps, interface speed/c = {s.get('kinematic_residual')}, "
-                 f"volume defect = {s.get('mass_error')}, c = {s.get('c')} m/s, Fr = {s.get('froude')}, "
+                 f"mass error = {s.get('mass_error')}, c = {s.get('c')} m/s, Fr = {s.get('froude')}, "
                  f"{s.get('dofs')} dofs"]
+        out = s.get("grain_outflow")
+        if out:     # where the grains went (only the inflow's edge may carry them)
+            lines.append(f"grain volume out since t = {out.get('since_t')}: "
+                         + ", ".join(f"{k} {v:.3g}" for k, v in out.items() if k != "since_t"))
         if s.get("failure"):
             lines.append(f"failure: {s['failure']}")
         return lines
