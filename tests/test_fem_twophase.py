@@ -508,11 +508,21 @@ def test_validation_settling_of_a_run(tmp_path):
         for t, a in ((100.0, 0.0), (110.0, 0.01), (130.0, 0.014)):
             for x, h, b in zip(xi, H, head):
                 f.write(f"{t},{x},{h + a * b},1.25\n")
+    # the run's settings give the domain's first edge: columns of 0.25 from -20.125
+    (tmp_path / "summary.json").write_text(json.dumps({"settings": {"length_up": 20.125}}))
     script = os.path.join(REPO, "validation", "front_twophase.py")
     p = subprocess.run([sys.executable, script, "--settling", str(tmp_path)], env=ENV,
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     r = json.loads((tmp_path / "settling.json").read_text())
+    # the grain volume of each snapshot: Σ h Δξ, the head's bump adding 0.01 then 0.014 of its
+    # area, and the least-squares rate over the three snapshots
+    S, V0 = 0.25 * head.sum(), 0.25 * H.sum()
+    vt = r["volume"]
+    assert vt["t"] == [100.0, 110.0, 130.0]
+    np.testing.assert_allclose(vt["volume"], [V0, V0 + 0.01 * S, V0 + 0.014 * S], rtol=1e-12)
+    assert vt["rate_all"] == pytest.approx(np.polyfit([100.0, 110.0, 130.0], [0.0, 0.01 * S, 0.014 * S], 1)[0], rel=1e-9)
+    assert "grain volume" in p.stdout
     # the head's bump raises H at ξ = 0 by 0.014/e: the crossing moves on by ~0.01
     assert r["split"] == pytest.approx(r["xi_half"] - 2.0) and 0.0 < r["xi_half"] < 0.02
     (p1, p2) = r["pairs"]

@@ -450,3 +450,29 @@ def test_front_track_of_a_ramp_that_moves_and_lengthens():
     assert track_rates(tr2, last=10)["xi_0.5"] == pytest.approx(v, abs=1e-9)
     with pytest.raises(ValueError, match="at least 2"):
         track_rates(tr[:1])
+
+
+def test_column_volume_of_cell_averages_on_graded_columns_is_exact():
+    # columns graded by 1.1 from -30 to 12; h the cell averages of f = 1 + sin ξ / (2 + ξ²):
+    # Σ h Δξ is ∫ f over the domain to round-off, from the midpoints and the first edge alone
+    from continuum.physics.twophase import column_edges, column_volume, volume_track
+    w = 0.05 * 1.1 ** np.arange(40)
+    e = np.concatenate([[-30.0], -30.0 + np.cumsum(w)])
+    from scipy.integrate import quad
+    f = lambda x: 1.0 + np.sin(x) / (2.0 + x * x)
+    avg = np.array([quad(f, a, b, epsabs=1e-14)[0] / (b - a) for a, b in zip(e[:-1], e[1:])])
+    mid = 0.5 * (e[1:] + e[:-1])
+    np.testing.assert_allclose(column_edges(mid, -30.0), e, rtol=0, atol=1e-12)
+    assert column_volume(mid, avg, -30.0) == pytest.approx(quad(f, e[0], e[-1], epsabs=1e-14)[0], rel=1e-13)
+    # midpoints in any order
+    o = np.random.default_rng(1).permutation(mid.size)
+    assert column_volume(mid[o], avg[o], -30.0) == pytest.approx(column_volume(mid, avg, -30.0), rel=1e-14)
+    # a first edge past the first midpoint: refused, naming it
+    with pytest.raises(ValueError, match="x_first = -29.9"):
+        column_edges(mid, -29.9)
+    # the track of a volume falling at 2.5e-3 per unit time (the Fr 2 front's loss)
+    t = np.repeat([100.0, 101.0, 103.0], mid.size)
+    hh = np.concatenate([avg, avg, avg]) - 2.5e-3 * (t - 100.0) / (e[-1] - e[0])
+    vt = volume_track(t, np.tile(mid, 3), hh, -30.0, last=2)
+    assert vt["rate_all"] == pytest.approx(-2.5e-3, rel=1e-9) and vt["rate_last"] == pytest.approx(-2.5e-3, rel=1e-9)
+    assert vt["t_first_last"] == 101.0

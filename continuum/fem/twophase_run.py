@@ -232,6 +232,11 @@ def main(argv=None) -> int:
               f"{v['xi_0.8']:+.3g}, 1/2 at {v['xi_0.5']:+.3g}, 0.2 at {v['xi_0.2']:+.3g}, the tip at "
               f"{v['tip']:+.3g}; the length 0.2-0.8 {v['length']:+.3g}, the tip from H = 1/2 "
               f"{v['tip_from_half']:+.3g}")
+        if "volume" in res:
+            vt = res["volume"]
+            print(f"grain volume {vt['volume'][0]:.7g} -> {vt['volume'][-1]:.7g} h_inf^2 (t {vt['t'][0]:g}-"
+                  f"{vt['t'][-1]:g}): {vt['rate_all']:+.3g} per unit time, {vt['rate_last']:+.3g} over "
+                  f"the last {TRACK_LAST} snapshots (no boundary but the inflow's may carry grains)")
         return 0
     if a.average:
         res = average_front(a.average[0], float(a.average[1]))
@@ -1167,7 +1172,7 @@ def settling_of_run(out, behind: float = 2.0) -> dict:
     """`physics.twophase.settling` of out/transient_profiles.csv, split into the body (columns
     more than ``behind`` h∞ behind the last snapshot's H = 1/2 point) and the head (the rest)."""
     from continuum.physics.travelling import _crossing
-    from continuum.physics.twophase import front_track, settling, track_rates
+    from continuum.physics.twophase import front_track, settling, track_rates, volume_track
     path = os.path.join(out, "transient_profiles.csv")
     if not os.path.isfile(path):
         raise SystemExit(f"error: --settling: no transient_profiles.csv in {out}")
@@ -1180,8 +1185,16 @@ def settling_of_run(out, behind: float = 2.0) -> dict:
     except ValueError as e:
         raise SystemExit(f"error: --settling: {e}")
     track = front_track(d["t"], d["xi"], d["h"])
-    return {"xi_half": x_half, "split": split, "pairs": pairs, "track": track,
+    out_ = {"xi_half": x_half, "split": split, "pairs": pairs, "track": track,
             "track_rates": track_rates(track, TRACK_LAST)}
+    # the grain volume of each snapshot (the domain's first edge from the run's settings)
+    for name in ("summary.json", "checkpoint.json"):
+        p = os.path.join(out, name)
+        if os.path.isfile(p):
+            st = json.load(open(p))["settings"]
+            out_["volume"] = volume_track(d["t"], d["xi"], d["h"], -float(st["length_up"]), TRACK_LAST)
+            break
+    return out_
 
 
 #: `--settling`'s speeds of the H levels and of the tip are over the last 10 snapshots

@@ -490,6 +490,45 @@ def track_rates(track: list, last: int = 10) -> dict:
     return out
 
 
+def column_edges(xi_mid, x_first: float) -> np.ndarray:
+    """The cell columns' edges from their midpoints (what the runs' profiles give) and the
+    domain's first edge: x_{i+1} = 2 m_i - x_i. Raises ValueError when a width comes out
+    non-positive (midpoints that are not of such columns)."""
+    m = np.sort(np.asarray(xi_mid, dtype=float))
+    e = np.empty(m.size + 1)
+    e[0] = x_first
+    for i, mi in enumerate(m):
+        e[i + 1] = 2.0 * mi - e[i]
+    w = np.diff(e)
+    if m.size == 0 or w.min() <= 0.0:
+        raise ValueError(f"column_edges: x_first = {x_first:g} gives a width {w.min() if m.size else 0:.3g}; "
+                         f"valid range is widths > 0 (the domain's first edge and the columns' midpoints)")
+    return e
+
+
+def column_volume(xi_mid, h, x_first: float) -> float:
+    """Σ h_i Δξ_i: the grain volume per unit width of depths h at column midpoints. Exact for
+    the runs' h (the probe columns integrate a bilinear ψ exactly: the midpoint in ξ, 4 Gauss
+    points per row in z), so that its change over snapshots is the grain volume's change."""
+    o = np.argsort(np.asarray(xi_mid, dtype=float))
+    return float(np.sum(np.asarray(h, dtype=float)[o] * np.diff(column_edges(xi_mid, x_first))))
+
+
+def volume_track(t, xi, h, x_first: float, last: int = 10) -> dict:
+    """`column_volume` of each snapshot of a run's profiles (rows t, ξ, h), and its
+    least-squares rate (h∞² per unit time) over all snapshots and over the last ``last``: in the
+    front's frame no boundary but the inflow's (net flux zero) carries grains, so a rate is a
+    loss (docs/front.md, "Where the Fr 2 and Fr 3 fronts' grains go")."""
+    t, xi, h = (np.asarray(a, dtype=float) for a in (t, xi, h))
+    ts = np.unique(t)
+    V = np.array([column_volume(xi[t == s], h[t == s], x_first) for s in ts])
+
+    def rate(k):
+        return float(np.polyfit(ts[-k:], V[-k:], 1)[0]) if min(k, ts.size) >= 2 else float("nan")
+    return {"t": ts.tolist(), "volume": V.tolist(), "rate_all": rate(ts.size),
+            "rate_last": rate(min(last, ts.size)), "t_first_last": float(ts[-min(last, ts.size)])}
+
+
 def grid_mode_amplitude(x, h, x_max: float) -> float:
     """Amplitude of the odd-even (grid-scale) mode of column depths h at columns x < x_max:
     a quarter of the largest |second difference| over consecutive columns. A smooth profile
