@@ -695,6 +695,18 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         assert np.allclose(np.unique(te["t"]), [0.45])
         r = compare_transients(a, e, last=True)
         assert len(r) == 1 and r[0]["t_b"] == pytest.approx(0.45) and r[0]["max_dH"] > 0
+        # --mist-return from a state: a setting --start-from may change; the mist put back is
+        # counted, and this run's mass error is its own (from the state it started from)
+        f = tmp_path / "f"
+        run([], "--t-end", "0.45", "--start-from", str(b), "--mist-return", "--out", str(f))
+        sf = json.loads((f / "summary.json").read_text())
+        assert sf["settings"]["mist_return"] is True and sf["mist_returned"] > 0
+        out = sf["grain_outflow"]
+        assert out["since_t"] == pytest.approx(0.3)
+        # the volume's change is what left by the boundaries, to the closure's round-off
+        assert sf["mass_error"] * sf["volume_start"] == pytest.approx(
+            -sum(v for k, v in out.items() if k != "since_t"), rel=1e-9, abs=1e-13)
+        assert json.loads((e / "summary.json").read_text())["mist_returned"] == 0.0
         # case 3's balance on the time mean (--average): transient_stress.csv has the time term
         # T = ∫ρ ∂u/∂t at each snapshot, and with it the mean of this start-up transient closes
         # where H > 0.5 to 0.0034 (measured; the backward difference's O(dt) against the
@@ -1524,6 +1536,54 @@ def test_grains_carried_out_through_the_top_are_a_mass_error_not_a_closure_defec
     # a new count from a state (--start-from)
     tp.restart_volume_count()
     assert tp.mass_error() == 0.0 and tp.V_out == {} and tp.V_out_since == pytest.approx(2.0)
+
+
+def test_the_mist_is_put_back_on_the_interface_volume_for_volume():
+    # a blob of ψ = 0.3 ahead of the front, farther than phi_cap from the contour (the Fr 2
+    # contact point's plume): return_mist removes it and adds its volume on the interface's band,
+    # ∫ψ kept to round-off, no contour moved where ψ < 1/2 was removed, and the added part
+    # δ 4ψ(1 - ψ) with δ = M / ∫4ψ(1 - ψ)
+    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+    s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
+                         interface="conservative", mist_return=True)
+    tp = TwoPhaseFront(case, s)
+    tp.initial_state()
+    V0 = tp.volume()
+    X = tp.L.tabulate_dof_coordinates()
+    far = tp.phi.x.array <= -s.phi_cap + 1e-9
+    blob = far & (np.hypot(X[:, 0] - 5.0, X[:, 1] - 0.6) < 0.4)
+    assert blob.sum() >= 4
+    # on these coarse cells (0.5 h∞ along ξ) the contact's tanh tail reaches the far nodes next
+    # to the tip: the initial state's own far part, by a separate assembly
+    import ufl
+    from dolfinx import fem as dfem
+    own = dfem.Function(tp.L)
+    own.x.array[:] = np.where(far, tp.psi.x.array, 0.0)
+    M0 = dfem.assemble_scalar(dfem.form(own * ufl.dx(domain=tp.msh, metadata={"quadrature_degree": 4})))
+    assert 0.0 < M0 < 0.02
+    tp.psi.x.array[blob] = 0.3
+    V1 = tp.volume()
+    before = tp.psi.x.array.copy()
+    M = tp.return_mist()
+    assert M == pytest.approx(V1 - V0 + M0, rel=1e-12)
+    assert tp.volume() == pytest.approx(V1, rel=1e-14)
+    after = tp.psi.x.array
+    assert np.all(after[far] == 0.0)
+    g = np.clip(4.0 * before * (1.0 - before), 0.0, None)
+    G = float(np.sum(g[~far]))  # (a nodal sum: only the shape is checked here)
+    changed = ~far & (g > 0)
+    delta = float(np.median((after[changed] - before[changed]) / g[changed]))
+    assert delta > 0 and np.abs(after[changed] - before[changed] - delta * g[changed]).max() < 1e-15
+    assert np.all(after[~far & (g == 0)] == before[~far & (g == 0)]) and G > 0
+    # it counts on a step (accept) and needs the conservative interface
+    tp._pending_mist = M
+    tp._pending_by = {}
+    tp._pending_flux, tp._speed = 0.0, 0.0
+    tp.accept(0.01, 1)
+    assert tp.mist_returned == M
+    from continuum.errors import ParameterError
+    with pytest.raises(ParameterError, match="mist_return"):
+        TwoPhaseSettings(mist_return=True)
 
 
 def test_level_set_volume_bookkeeping_takes_the_inflow_grains_below_z_1():

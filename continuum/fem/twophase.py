@@ -172,6 +172,11 @@ class TwoPhaseSettings:
     cls_bed: float = 0.0         # (C) is faded out below this height (h∞; 0: everywhere on)
     cls_band: float = 0.5        # (C) acts within this distance of the ψ = 1/2 contour (h∞):
                                  # ψ farther out (a mist shed by the nose) is only advected
+    mist_return: bool = False    # the mist (ψ farther than phi_cap into the light fluid) put back
+                                 # on the interface each step, volume for volume (`return_mist`):
+                                 # at Fr 2 and 3 it rises from the contact point with the light
+                                 # fluid and leaves by the top (docs/front.md, "Where the Fr 2 and
+                                 # Fr 3 fronts' grains go")
     pressure: str = "discontinuous"   # Q2-P1disc, so that ∫_K ∇·u = 0 on every cell (the
                                  # constants are in the pressure space); "continuous": Taylor-Hood
                                  # Q2-Q1, whose cells the interface crosses have cell-mean ∇·u up
@@ -235,6 +240,9 @@ class TwoPhaseSettings:
             raise ParameterError("cls_band", self.cls_band, f"[phi_cap = {self.phi_cap:g}, inf) h_inf")
         if not (self.cls_bed >= 0 and math.isfinite(self.cls_bed)):
             raise ParameterError("cls_bed", self.cls_bed, "[0, inf) h_inf")
+        if self.mist_return and self.interface != "conservative":
+            raise ParameterError("mist_return", self.mist_return, "false with the level set (ψ is the "
+                                 "conservative interface's)")
         if self.interface == "conservative" and self.reinit_keep_contact > 0:
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact,
                                  "0 with the conservative interface (ψ is never re-initialised)")
@@ -341,6 +349,7 @@ class TwoPhaseFront:
         self._columns()
         self.t = 0.0
         self.V_out, self.V_out_since = {}, 0.0     # grain volume out by boundary (`accept`)
+        self.mist_returned, self._pending_mist = 0.0, 0.0    # `return_mist`'s, accumulated
         self.n_trapped = 0
 
     # ------------------------------------------------------------ set-up
@@ -549,6 +558,9 @@ class TwoPhaseFront:
         if self.conservative:    # ψ in the light fluid farther than phi_cap from the interface
             self.mist_form = compat.form(ufl.conditional(ufl.le(self.phi, -self.s.phi_cap + 1e-9),
                                                          self.psi, 0.0) * dxq)
+            # `return_mist`'s two integrals of Q1 functions (exact at this degree)
+            self._mist_f, self._mist_g = fem.Function(self.L), fem.Function(self.L)
+            self._mist_forms = (compat.form(self._mist_f * dxq), compat.form(self._mist_g * dxq))
         if not self.conservative:      # dV/dδ of the volume correction
             self.band_form = compat.form(ufl.derivative(self.H, self.phi, compat.constant(msh, 1.0)) * dxq)
         u_flow = ufl.split(self.U)[0]
@@ -839,6 +851,7 @@ class TwoPhaseFront:
         self.V_target = self.volume0 = self.volume()
         self.volume_defect, self.shift = 0.0, 0.0
         self.V_out, self.V_out_since = {}, self.t
+        self.mist_returned = 0.0
 
     def initial_layer(self):
         """The verification layer's start: φ = 1 - z, the Bagnold profile below the interface
@@ -933,6 +946,7 @@ class TwoPhaseFront:
         run's state); the transport's bookkeeping (V_target) is kept."""
         self.volume0 = self.volume()
         self.V_out, self.V_out_since = {}, self.t
+        self.mist_returned = 0.0
 
     def boundary_flux(self) -> float:
         """Grain volume leaving Ω per unit time, ∫ H(φ) u·n ds."""
@@ -1045,6 +1059,26 @@ class TwoPhaseFront:
         self.compress(dtau=self.s.cls_rate * dt)
         self._speed = self._contour_speed(dt)
         self.reinitialise()          # the geometry of the next step
+        self._pending_mist = self.return_mist() if self.s.mist_return else 0.0
+
+    def return_mist(self) -> float:
+        """Put the mist back on the interface, volume for volume: ψ is set to 0 at the nodes of
+        the light fluid farther than phi_cap from the ψ = 1/2 contour (φ ≤ -phi_cap), and their
+        ∫ψ (M, a Q1 integral, so exact) is added as δ 4ψ(1 - ψ) on the other nodes, the
+        interface's band, with δ = M / ∫4ψ(1 - ψ): on the tanh profile of width ε a uniform
+        normal shift of the contour by 4 ε δ (~1e-6 h∞ per step at Fr 2's loss). ∫ψ is
+        unchanged to round-off, so the transport's bookkeeping stays closed; removing ψ < 1/2
+        moves no contour. Returns M (collective)."""
+        psi, far = self.psi.x.array, self.phi.x.array <= -self.s.phi_cap + 1e-9
+        g = np.where(far, 0.0, np.clip(4.0 * psi * (1.0 - psi), 0.0, None))
+        self._mist_f.x.array[:] = np.where(far, psi, 0.0)
+        self._mist_g.x.array[:] = g
+        M, G = (self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) for f in self._mist_forms)
+        if M == 0.0 or G <= 0.0:
+            return 0.0
+        psi[:] = np.where(far, 0.0, psi + (M / G) * g)
+        self.psi.x.scatter_forward()
+        return float(M)
 
     def set_flow(self, velocity):
         """Prescribe the velocity (a callable x -> (2, N) array, nondimensional) at every time
@@ -1065,6 +1099,7 @@ class TwoPhaseFront:
         if self.conservative:     # nothing to correct: the defect is the scheme's, measured
             for g, v in self._pending_by.items():
                 self.V_out[g] = self.V_out.get(g, 0.0) + v
+            self.mist_returned += self._pending_mist
             self.volume_defect = self.volume() / self.V_target - 1.0
             return rate
         if n_step % self.s.reinit_every == 0:
@@ -1233,7 +1268,8 @@ class TwoPhaseFront:
         if r == 0:
             full = {"ranks": self.comm.size, "ndofs": int(self.W.dofmap.index_map.size_global),
                     "front": {**{k: getattr(self, k) for k in self._SCALARS},
-                              "V_out": self.V_out, "V_out_since": self.V_out_since}, **meta}
+                              "V_out": self.V_out, "V_out_since": self.V_out_since,
+                              "mist_returned": self.mist_returned}, **meta}
             with open(d / "checkpoint.tmp.json", "w") as fh:
                 json.dump(full, fh, default=float)
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
@@ -1281,12 +1317,14 @@ class TwoPhaseFront:
         # the loaded state; the volume's change before it is in mass_error all the same)
         self.V_out = {g: float(v) for g, v in meta["front"].get("V_out", {}).items()}
         self.V_out_since = float(meta["front"].get("V_out_since", self.t))
+        self.mist_returned = float(meta["front"].get("mist_returned", 0.0))
         if remap:
             # the old mesh's tracked volume is not this mesh's integral of the same state
             v_old = self.V_target
             self.V_target = self.volume0 = self.volume()
             self.volume_defect, self.shift = 0.0, 0.0
             self.V_out, self.V_out_since = {}, self.t
+            self.mist_returned = 0.0
             self.remap_volume_change = self.V_target / v_old - 1.0
         self.set_advecting_velocity()
         return meta

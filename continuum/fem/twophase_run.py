@@ -134,6 +134,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="compression pseudo-time per unit time (pseudo-step = rate x dt)")
     ap.add_argument("--cls-band", type=float, default=0.5,
                     help="the compression acts within this distance of the interface (h_inf)")
+    ap.add_argument("--mist-return", action="store_true",
+                    help="the conservative interface's mist (psi farther than 0.5 h_inf into the light "
+                         "fluid) put back on the interface each step, volume for volume (at Fr 2 and 3 "
+                         "it leaves by the top otherwise)")
     ap.add_argument("--cls-bed", type=float, default=0.0,
                     help="the compression fades out below this height (h_inf)")
     ap.add_argument("--reinit-every", type=int, default=5)
@@ -512,7 +516,11 @@ def main(argv=None) -> int:
         # volume that left by each boundary since `since_t` (in: the inflow's edge, the only
         # one grains may cross; before the twenty-second session's checkpoints not counted)
         "transport_closure": tp.volume_defect,
+        "volume_start": tp.volume0,      # the grain volume (h∞², per unit width) mass_error is of
         "grain_outflow": ({"since_t": tp.V_out_since, **tp.V_out} if tp.conservative else None),
+        # with --mist-return: the mist put back on the interface since since_t (what would have
+        # risen with the light fluid and left by the top)
+        "mist_returned": tp.mist_returned if tp.conservative else None,
         "wall_time_s": time.perf_counter() - t0,
         "theory_H_at_inflow": h_inflow,
         # the H = 1/2 point (m, in the front's frame: `continuum inspect` centres its picture there)
@@ -620,7 +628,7 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
                "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
-               "cls_band", *PHYSICS)
+               "cls_band", "mist_return", *PHYSICS)
 # the columns of transient_stress.csv after t and ξ: `TwoPhaseFront.stress_columns` at each
 # snapshot, with the time term T (units ρ_b g h∞²; I_bed dimensionless), for case 3's balance on
 # the time-mean front (`average_front`)
@@ -629,7 +637,8 @@ STRESS_KEYS = ("h_grains", "S", "S_hydrostatic", "A", "T", "m1", "m2", "tau_b", 
 OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, "slip_ramp": False,
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
                 "inflow_psi": "tanh", "pressure": "continuous", "grad_div": 0.0,
-                "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, **{k: None for k in PHYSICS}}
+                "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, "mist_return": False,
+                **{k: None for k in PHYSICS}}
 
 
 def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) -> dict:
@@ -667,6 +676,7 @@ def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) ->
         # Fr 2 front's grains go")
         row["outflow"] = tp._pending_flux / dt
         row["mass_error"] = tp.mass_error()
+        row["mist_returned"] = tp.mist_returned
         bb = tp.boundary_budget()
         for name in ("in", "top", "down", "bed"):
             row[f"outflow_{name}"] = sum(v for k, v in bb.items() if k.split("_")[0] == name)
@@ -771,7 +781,7 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
                             cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
                             inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
-                            cls_bed=a.cls_bed, cls_band=a.cls_band)
+                            cls_bed=a.cls_bed, cls_band=a.cls_band, mist_return=a.mist_return)
 
 
 def explicit_args(argv=None) -> set:
