@@ -938,6 +938,8 @@ def test_data_rescaled_figure_of_time_means(tmp_path):
     assert cm["first"] == 12.0 and cm["last"] == pytest.approx(11.6, abs=1e-12)
     assert cm["rate"] == pytest.approx(-0.02, rel=1e-9) and cm["rate_aligned"] == pytest.approx(-0.02, rel=1e-6)
     assert "the contact point at -0.02 h_inf per unit time" in p.stdout
+    # each run's mass error is carried (None: not in the synthetic summaries), warned above 0.1%
+    assert [r["mass_error"] for r in s["runs"]] == [None, None] and "warning" not in p.stderr
     # alpha = 1 is further from the 5/4 front at Fr 2 than at Fr 0.5 (inertia, (alpha - 1) Fr^2)
     assert s["runs"][1]["comparison"]["alpha_1"]["rms"] > 3 * s["runs"][0]["comparison"]["alpha_1"]["rms"]
     # one contact model in both runs, said so; a run with another (free slip) is named
@@ -945,9 +947,13 @@ def test_data_rescaled_figure_of_time_means(tmp_path):
     assert "one contact model: Coulomb zone μ_b = 0.76, ε = 0.4 cell" in p.stdout
     f = tmp_path / "fr0.5" / "summary.json"
     f.write_text(f.read_text().replace('"slip_friction": 0.76', '"slip_friction": 0.0'))
+    g = tmp_path / "fr2" / "summary.json"
+    g.write_text(json.dumps({**json.loads(g.read_text()), "mass_error": -3.2e-3}))
     p = subprocess.run([sys.executable, script, f"{tmp_path / 'fr2'}:30", f"{tmp_path / 'fr0.5'}:30",
                         "--out", str(out)], env=ENV, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0 and not json.loads((out / "summary.json").read_text())["one_model"]
+    assert json.loads((out / "summary.json").read_text())["runs"][1]["mass_error"] == -3.2e-3
+    assert "warning: Fr 2.00: the run's grain volume changed by -0.0032 (> 0.001)" in p.stderr
     assert "contact models differ: Fr 0.50 free-slip zone, ε = 0.4 cell; Fr 2.00 Coulomb zone" in p.stdout
     d = np.genfromtxt(out / "fronts.csv", delimiter=",", names=True)
     assert d.size == sum(len(x) for x, _, _ in runs.values())

@@ -13,7 +13,8 @@ what can be compared). Writes results/front_data_rescaled/:
 - alpha.png: the mean α(ξ) of each run;
 - fronts.csv (fr, xi, h_mean, h_std, alpha_mean), summary.json (`one_model`: whether every run
   has the same contact model and interface, `MODEL_KEYS`; for each run: Fr, the averaging
-  window, its `contact_model`, `steady` of the run, RMS against α = 1, 5/4 and the measured-α(H) front at H = 1/2 and
+  window, its `contact_model`, `steady` and `mass_error` of the run (a warning above 0.1%),
+  RMS against α = 1, 5/4 and the measured-α(H) front at H = 1/2 and
   in the inflection-tangent convention, the 0.2-0.8 lengths, the drift of the H = 1/2 point and
   the contact point's motion over the window, `twophase_run.window_contact_motion`: a run whose
   toe still moves is a transient window, not a statistically steady front).
@@ -176,6 +177,8 @@ def main(argv=None) -> int:
             "dir": r["dir"], "froude": fr, "t_window": [float(r["times"][0]), float(r["times"][-1])],
             "contact_model": m,
             "snapshots": n, "run_steady": r["summary"].get("steady"), "drift": r["drift"],
+            # the grain volume's change over the run (None: a summary from before it was kept)
+            "mass_error": r["summary"].get("mass_error"),
             "contact_motion": r["contact_motion"],
             "grid_mode_max": r["grid_mode_max"],
             "max_std_H": float(sd[H > 0.1].max()),
@@ -220,7 +223,16 @@ def main(argv=None) -> int:
               f"{s['drift']:+.2g}" + ("" if s["contact_motion"] is None else
                                       f", the contact point at {s['contact_motion']['rate']:+.2g}")
               + " h_inf per unit time")
+        me = s["mass_error"]
+        if me is not None and abs(me) > MASS_TOL:
+            print(f"warning: Fr {s['froude']:.2f}: the run's grain volume changed by {me:.2g} (> {MASS_TOL:g}): "
+                  f"its H = 1/2 point drifts back by that loss (docs/front.md, \"Where the Fr 2 and Fr 3 "
+                  f"fronts' grains go\")", file=sys.stderr)
     return 0
+
+
+#: the issue's "mass conserved to 0.1% over the run"
+MASS_TOL = 1e-3
 
 
 if __name__ == "__main__":
