@@ -610,6 +610,19 @@ def test_validation_compare_means_of_two_runs(tmp_path):
     alone = subprocess.run([sys.executable, script, "--mean", "30", "50"],
                            env=ENV, capture_output=True, text=True, timeout=300)
     assert alone.returncode == 2 and "--compare" in alone.stderr and "Traceback" not in alone.stderr
+    # --until: two windows of one run (the means' own scatter): B's t = 10 snapshot alone (no
+    # bump) against its 50-70 mean (the bump), aligned: the toe differs by the bump, the body not
+    p = subprocess.run([sys.executable, script, "--compare", str(b), str(b), "--mean", "0", "50",
+                        "--until", "10", "70"], env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    r = json.loads((b / "mean_comparison.json").read_text())
+    assert r["a"]["t"] == [10.0, 10.0] and r["b"]["t"] == [50.0, 70.0]
+    assert r["toe"]["max_dH"] == pytest.approx(float(toe(1.125)), rel=1e-9) and r["body"]["max_dH"] < 1e-12
+    for extra, msg in ((["--mean", "30", "50", "--until", "30", "70"], "until = 30: valid range is (T = 30, inf)"),
+                       (["--until", "30", "70"], "until = 30 70: valid only with")):
+        bad = subprocess.run([sys.executable, script, "--compare", str(a), str(b), *extra],
+                             env=ENV, capture_output=True, text=True, timeout=300)
+        assert bad.returncode == 2 and msg in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
 
 
 def test_validation_average_of_a_run(tmp_path):

@@ -178,6 +178,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--mean", nargs=2, type=float, metavar=("T_A", "T_B"),
                     help="with --compare: the two runs' time means (snapshots at t >= T_A, T_B), "
                          "aligned at H = 1/2, by bands of H; writes DIR_A/mean_comparison.json")
+    ap.add_argument("--until", nargs=2, type=float, metavar=("T_A_END", "T_B_END"),
+                    help="with --mean: the windows end there (two windows of one run: DIR_A = DIR_B, "
+                         "the means' own scatter)")
     ap.add_argument("--average", nargs=2, metavar=("DIR", "T_MIN"),
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
                          "(a statistically steady front); writes DIR/average.json and "
@@ -252,8 +255,17 @@ def main(argv=None) -> int:
         print(f"front_twophase: error: mean = {a.mean[0]:g} {a.mean[1]:g}: valid only with "
               f"--compare DIR_A DIR_B", file=sys.stderr)
         return 2
+    if a.until and not a.mean:
+        print(f"front_twophase: error: until = {a.until[0]:g} {a.until[1]:g}: valid only with "
+              f"--compare DIR_A DIR_B --mean T_A T_B", file=sys.stderr)
+        return 2
     if a.compare and a.mean:
-        res = compare_means(a.compare[0], a.mean[0], a.compare[1], a.mean[1])
+        ends = a.until if a.until else (math.inf, math.inf)
+        for t0, t1 in zip(a.mean, ends):
+            if not t1 > t0:
+                print(f"front_twophase: error: until = {t1:g}: valid range is (T = {t0:g}, inf)", file=sys.stderr)
+                return 2
+        res = compare_means(a.compare[0], a.mean[0], a.compare[1], a.mean[1], *ends)
         with open(os.path.join(a.compare[0], "mean_comparison.json"), "w") as f:
             json.dump(res, f, indent=1)
         for k in ("a", "b"):
@@ -1144,9 +1156,10 @@ def window_contact_motion(out, avg: dict) -> dict | None:
             "rate_aligned": rate - float(avg.get("drift", 0.0))}
 
 
-def compare_means(dir_a, t_a: float, dir_b, t_b: float) -> dict:
-    """The time means of two runs (each `time_average(align=True)` of its snapshots at t ≥ its
-    own T), compared as shapes (`physics.twophase.shape_differences`: B's mean aligned at A's
+def compare_means(dir_a, t_a: float, dir_b, t_b: float, end_a: float = math.inf,
+                  end_b: float = math.inf) -> dict:
+    """The time means of two runs (each `time_average(align=True)` of its snapshots at
+    T ≤ t ≤ END, its own), compared as shapes (`physics.twophase.shape_differences`: B's mean aligned at A's
     H = 1/2 crossing, |ΔH| and its RMS per band). Each run's window, number of snapshots,
     largest std of H where H > 0.1, front length 0.2-0.8 and contact points over the window
     (in its mean's frame) come along: the issue's sensitivity checks above Fr_c, where the front
@@ -1154,11 +1167,12 @@ def compare_means(dir_a, t_a: float, dir_b, t_b: float) -> dict:
     from continuum.physics.travelling import front_length
     from continuum.physics.twophase import shape_differences, time_average
     means, runs = [], {}
-    for name, d, t_min in (("a", dir_a, t_a), ("b", dir_b, t_b)):
+    for name, d, t_min, t_end in (("a", dir_a, t_a, end_a), ("b", dir_b, t_b, end_b)):
         path = os.path.join(d, "transient_profiles.csv")
         if not os.path.isfile(path):
             raise SystemExit(f"error: --compare --mean: no transient_profiles.csv in {d} (a run's --out)")
         p = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+        p = p[p["t"] <= t_end + 1e-9]
         if p.size == 0 or not (p["t"] >= t_min - 1e-9).any():
             have = f"{p['t'].min():g}-{p['t'].max():g}" if p.size else "none"
             raise SystemExit(f"error: --compare --mean: T = {t_min:g} for {d}: valid range is up to "
