@@ -720,6 +720,10 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         assert sf["mass_error"] * sf["volume_start"] == pytest.approx(
             -sum(v for k, v in out.items() if k != "since_t"), rel=1e-9, abs=1e-13)
         assert json.loads((e / "summary.json").read_text())["mist_returned"] == 0.0
+        # the return is a piece of the column budget of its own: the closure stays at round-off
+        cf = np.genfromtxt(f / "column_budget.csv", delimiter=",", names=True)
+        assert np.abs(cf["mist_return"]).max() > 0 and np.abs(cf["closure"]).max() < 1e-12
+        assert sf["column_flux"]["budget"]["closure"] < 1e-12
         # case 3's balance on the time mean (--average): transient_stress.csv has the time term
         # T = ∫ρ ∂u/∂t at each snapshot, and with it the mean of this start-up transient closes
         # where H > 0.5 to 0.0034 (measured; the backward difference's O(dt) against the

@@ -643,6 +643,11 @@ class TwoPhaseFront:
             "supg": compat.form(tau * R_t * ufl.dot(u, ufl.grad(chi)) * dx),
             "boundary": compat.form(boundary(mid_t, chi)),
         }
+        # `return_mist`'s change of ψ, a piece of the balance of its own (the storage takes the
+        # step's final ψ): -(Δψ/dt) tested, so that the closure stays at round-off with it on
+        self._mist_d = fem.Function(L)
+        if s.mist_return:
+            self.budget_forms["mist_return"] = compat.form(-self._mist_d / dt * chi * dx)
         # (C): n from the signed distance (0 beyond cls_band, where (C) then does nothing)
         gphi = ufl.grad(self.phi)
         nh = gphi / ufl.sqrt(ufl.dot(gphi, gphi) + 1e-12)
@@ -1075,8 +1080,11 @@ class TwoPhaseFront:
         self._mist_g.x.array[:] = g
         M, G = (self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) for f in self._mist_forms)
         if M == 0.0 or G <= 0.0:
+            self._mist_d.x.array[:] = 0.0
             return 0.0
-        psi[:] = np.where(far, 0.0, psi + (M / G) * g)
+        new = np.where(far, 0.0, psi + (M / G) * g)
+        self._mist_d.x.array[:] = new - psi
+        psi[:] = new
         self.psi.x.scatter_forward()
         return float(M)
 

@@ -736,7 +736,7 @@ def budget_summary(b: dict, col: dict, contact_points=(), radius: float = 0.5) -
 def write_budget(path, b: dict, col: dict) -> None:
     """column_budget.csv: per cell column (nondimensional: h∞, sqrt(g h∞)), the column depth of
     ψ, the midpoint ∫ψ u dz, the grains' flux relative to the inflow and the budget's pieces."""
-    keys = ("flux",) + BUDGET_PIECES + ("closure",)
+    keys = ("flux",) + BUDGET_PIECES + (("mist_return",) if "mist_return" in b else ()) + ("closure",)
     with open(path, "w") as f:
         f.write("xi,h,q_midpoint," + ",".join(keys) + "\n")
         for r in range(len(b["xi"])):
