@@ -853,10 +853,9 @@ class TwoPhaseFront:
                 self.reinitialise()
             self.psi_n.x.array[:] = self.psi.x.array
         self.phi_n.x.array[:] = self.phi.x.array
-        self.V_target = self.volume0 = self.volume()
+        self.V_target = self.volume()
         self.volume_defect, self.shift = 0.0, 0.0
-        self.V_out, self.V_out_since = {}, self.t
-        self.mist_returned = 0.0
+        self.restart_volume_count()
 
     def initial_layer(self):
         """The verification layer's start: φ = 1 - z, the Bagnold profile below the interface
@@ -1329,10 +1328,9 @@ class TwoPhaseFront:
         if remap:
             # the old mesh's tracked volume is not this mesh's integral of the same state
             v_old = self.V_target
-            self.V_target = self.volume0 = self.volume()
+            self.V_target = self.volume()
             self.volume_defect, self.shift = 0.0, 0.0
-            self.V_out, self.V_out_since = {}, self.t
-            self.mist_returned = 0.0
+            self.restart_volume_count()
             self.remap_volume_change = self.V_target / v_old - 1.0
         self.set_advecting_velocity()
         return meta

@@ -683,15 +683,14 @@ def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) ->
         row["psi_min"], row["psi_max"] = tp.psi_bounds()
         row["mist"] = tp.mist()
         row["flow_volume_defect"] = tp.flow_volume() / tp.volume() - 1.0
-        # the grain volume leaving Ω per unit time: the step's own (V_target's bookkeeping) and,
-        # on the current ψ, by boundary (a loss is located by them; docs/front.md, "Where the
-        # Fr 2 front's grains go")
+        # the grain volume leaving Ω per unit time in the step, in all and by boundary (V_target's
+        # and V_out's bookkeeping: a loss is located by them; docs/front.md, "Where the Fr 2 and
+        # Fr 3 fronts' grains go")
         row["outflow"] = tp._pending_flux / dt
         row["mass_error"] = tp.mass_error()
         row["mist_returned"] = tp.mist_returned
-        bb = tp.boundary_budget()
         for name in ("in", "top", "down", "bed"):
-            row[f"outflow_{name}"] = sum(v for k, v in bb.items() if k.split("_")[0] == name)
+            row[f"outflow_{name}"] = tp._pending_by.get(name, 0.0) / dt
         row.update(budget_row(tp.column_budget(), wet))
     return row
 
