@@ -724,6 +724,27 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         cf = np.genfromtxt(f / "column_budget.csv", delimiter=",", names=True)
         assert np.abs(cf["mist_return"]).max() > 0 and np.abs(cf["closure"]).max() < 1e-12
         assert sf["column_flux"]["budget"]["closure"] < 1e-12
+        # a taller domain from the state (--remap --height): the new rows are light fluid, so the
+        # grain volume gains only the first new row's share of the old top's ψ (the profile's far
+        # tail, 1/(1 + e^8) = 3.4e-4 here; Q1: the trapezoid dz_1 ∫ψ(ξ, 1.5) dξ / 2, exact), and
+        # the run's volume change is again its boundaries' outflow
+        g = tmp_path / "g"
+        p = run([], "--t-end", "0.45", "--start-from", str(b), "--remap", "--height", "2.5", "--top-growth", "1.2",
+                "--out", str(g))
+        assert "the light fluid continued from z = 1.5 to 2.5 h_inf" in p.stdout
+        sg = json.loads((g / "summary.json").read_text())
+        assert sg["settings"]["height"] == 2.5 and sg["settings"]["top_growth"] == 1.2
+        from continuum.physics.twophase import top_rows
+        parts = [np.load(b / f) for f in sorted(os.listdir(b)) if f.startswith("checkpoint.") and f.endswith(".npz")]
+        K = np.concatenate([z["L__keys"] for z in parts])
+        psi = np.concatenate([z["L__psi"] for z in parts]).ravel()
+        top = np.isclose(K[:, 1], 1.5)
+        o = np.argsort(K[top, 0])
+        gain = 0.5 * (top_rows(1.5, 2.5, 1.0 / 8, 1.2)[1] - 1.5) * np.trapz(psi[top][o], K[top, 0][o])
+        assert gain > 0
+        assert sg["remap_volume_change"] == pytest.approx(gain / (sg["volume_start"] - gain), rel=1e-9)
+        assert sg["mass_error"] * sg["volume_start"] == pytest.approx(
+            -sum(v for k, v in sg["grain_outflow"].items() if k != "since_t"), rel=1e-9, abs=1e-13)
         # case 3's balance on the time mean (--average): transient_stress.csv has the time term
         # T = ∫ρ ∂u/∂t at each snapshot, and with it the mean of this start-up transient closes
         # where H > 0.5 to 0.0034 (measured; the backward difference's O(dt) against the
@@ -1404,6 +1425,29 @@ except ParameterError:
     refused = True
 c.load_checkpoint(out, remap=True, extend_upstream=True)
 err_ext = error(c, x_min=a.xs[0])
+# a taller domain (graded rows above z = 1.5): refused, unless extend_top fills the new rows with
+# light fluid (ψ = 0, φ = -phi_cap) under the old top row's velocity and pressure
+e = TwoPhaseFront(case, TwoPhaseSettings(bed_refine=1, height=2.5, top_growth=1.2, **kw))
+try:
+    e.load_checkpoint(out, remap=True)
+    refused_top = False
+except ParameterError:
+    refused_top = True
+e.load_checkpoint(out, remap=True, extend_top=True)
+def error_top(tp, z_top):
+    groups, arrays = tp._checkpoint_groups()
+    err = 0.0
+    for name, V, m in groups:
+        X = V.tabulate_dof_coordinates()[: len(m)].copy()
+        above = X[:, 1] > z_top + 1e-9
+        X[:, 1] = np.minimum(X[:, 1], z_top)
+        for k, (field, arr) in enumerate(sorted(arrays[name].items())):
+            want = bilinear(X, k)[:, : m.shape[1]]
+            if name == "L":
+                want[above] = -tp.s.phi_cap if field.startswith("phi") else 0.0
+            err = max(err, float(np.abs(arr[m] - want).max()))
+    return tp.comm.allreduce(err, op=MPI.MAX)
+err_top = error_top(e, 1.5)
 if b.comm.rank == 0:
     def exact(tp):    # ∫∫ ψ over the domain, ψ = bilinear(k = 2)[0] = 1.2 + 0.03 x - 0.6 z + 0.02 x z
         x0, x1, Z = tp.xs[0], tp.xs[-1], tp.zs[-1]
@@ -1411,6 +1455,7 @@ if b.comm.rank == 0:
                 + (-0.6 * (x1 - x0) + 0.01 * (x1**2 - x0**2)) * Z**2 / 2)
     print(json.dumps({"error": error(b), "cells": [len(a.xs), len(b.xs), len(a.zs), len(b.zs)],
                       "refused": refused, "error_extended": err_ext, "x0": [a.xs[0], c.xs[0]],
+                      "refused_top": refused_top, "error_top": err_top, "top_rows": np.diff(e.zs).tolist(),
                       "exact_change": exact(b) / exact(a) - 1.0,
                       "volume_change": b.remap_volume_change, "target": b.V_target, "volume": b.volume(),
                       "u_equal": bool(np.array_equal(b.U.x.array, b.U_n.x.array))}))
@@ -1443,6 +1488,12 @@ def test_remap_interpolates_a_checkpoint_onto_a_refined_mesh_exactly_for_bilinea
     assert r["u_equal"]
     # 4 h∞ further upstream: the old inflow column's values continued there, bilinear inside
     assert r["refused"] and r["x0"] == [-12.0, -16.0] and r["error_extended"] < 2e-9
+    # 1 h∞ taller: the rows below z = 1.5 kept (1/8), five graded ones above (<= 1.2 each), the
+    # new layer light fluid under the old top row's velocity
+    dz = np.array(r["top_rows"])
+    assert np.allclose(dz[:12], 1.0 / 8) and len(dz) == 12 + 5 and np.isclose(dz.sum(), 2.5)
+    assert np.all(dz[1:] / dz[:-1] <= 1.2 + 1e-9) and np.all(dz[12:] > 1.0 / 8)
+    assert r["refused_top"] and r["error_top"] < 2e-9
 
 
 def test_refine_window_and_remap_are_checked(tmp_path):
@@ -1450,7 +1501,9 @@ def test_refine_window_and_remap_are_checked(tmp_path):
     for kw, name in (({"refine_window": (-50.0, 1.0)}, "refine_window"),
                      ({"refine_window": (2.0, 1.0)}, "refine_window"),
                      ({"refine_window": (1.0, 2.0), "dx_window": 0.5}, "dx_window"),
-                     ({"bed_growth": 1.0}, "bed_growth")):
+                     ({"bed_growth": 1.0}, "bed_growth"),
+                     ({"top_growth": 1.2}, "height"),          # the default height: nothing to grade
+                     ({"top_growth": 2.5, "height": 3.0}, "top_growth")):
         with pytest.raises(ParameterError, match=name):
             TwoPhaseSettings(**kw)
     from continuum.fem.twophase_run import build_parser, run_settings, start_from_error
@@ -1464,6 +1517,11 @@ def test_refine_window_and_remap_are_checked(tmp_path):
     assert start_from_error(a).startswith("length_down = 30.0: valid range is (0, 10.0]")
     a.length_down, a.froude = 10.0, 1.0
     assert start_from_error(a).startswith("froude = 1.0: valid range is 2.0")
+    # a taller domain: a remap (the new rows are filled with light fluid), not a plain start
+    a.froude, a.bed_refine, a.height, a.top_growth = 2.0, 2, 2.5, 1.2
+    assert start_from_error(a) is None
+    a.remap = False
+    assert start_from_error(a).startswith("height = 2.5: valid range is 1.5")
 
 
 @pytest.mark.parametrize("ranks, sig", [(1, "SIGTERM"), pytest.param(2, "SIGUSR1", marks=pytest.mark.mpi),

@@ -9,7 +9,7 @@ from scipy import integrate
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
 from continuum.physics.twophase import (capsule_distance, capsule_flow, contact_points, distance_to_segments,
-                                        front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, heaviside, heaviside_integral,
+                                        front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, top_rows, heaviside, heaviside_integral,
                                         layer_shear_rate, layer_velocity, profile_differences,
                                         profile_stations, refine_window, zero_contour)
 
@@ -135,6 +135,24 @@ def test_graded_rows_grow_by_at_most_the_factor_up_to_the_uniform_rows(growth):
     k = int(np.argmax(np.isclose(d, 0.1, rtol=1e-12, atol=0)))
     assert np.allclose(d[k:], 0.1, rtol=1e-12, atol=0) and k < len(d)
     assert np.allclose((1.5 - z[k:]) / 0.1, np.round((1.5 - z[k:]) / 0.1), atol=1e-9)
+
+
+@pytest.mark.parametrize("z1, growth, rows", [(2.5, 1.2, 6), (3.0, 1.2, 7), (1.62, 1.5, 1), (2.0, 1.1, 4)])
+def test_top_rows_grow_from_the_uniform_rows_to_the_height(z1, growth, rows):
+    z = top_rows(1.5, z1, 0.1, growth)
+    d = np.diff(z)
+    assert z[0] == 1.5 and z[-1] == z1 and len(d) == rows
+    r = np.concatenate([[d[0] / 0.1], d[1:] / d[:-1]])       # from the uniform rows below
+    assert np.all(r <= growth * (1 + 1e-9)) and np.all(r >= 1 - 1e-12)
+    # the fewest rows: one less at the full factor does not reach z1
+    assert 0.1 * sum(growth ** k for k in range(1, rows)) < z1 - 1.5
+    with pytest.raises(ValueError, match="growth"):
+        top_rows(1.5, 1.55, 0.1, growth)
+
+
+def test_top_rows_are_uniform_where_even_no_growth_overshoots():
+    # 0.25 needs 3 rows at 1.05 (0.215 in 2), and 3 rows of 0.1 already overshoot: 3 of 0.25/3
+    assert np.allclose(np.diff(top_rows(1.5, 1.75, 0.1, 1.05)), 0.25 / 3)
 
 
 def test_refine_window_grades_into_the_base_spacing():

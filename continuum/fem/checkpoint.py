@@ -98,13 +98,16 @@ def load_groups(groups, arrays: dict, parts, where: str) -> None:
             arr[m] = vals[rows]
 
 
-def remap_groups(groups, arrays: dict, parts, where: str, extend_upstream: bool = False) -> None:
+def remap_groups(groups, arrays: dict, parts, where: str, extend_upstream: bool = False,
+                 extend_top: bool = False) -> None:
     """Fill ``arrays`` like `load_groups`, from the checkpoint of another tensor-product mesh:
     each local node takes the bilinear interpolant of the old nodal values (the old nodes of each
     continuous space form the tensor grid of their coordinates). Raises ParameterError naming
     ``where`` if the old nodes are not a full tensor grid or do not cover this mesh.
     ``extend_upstream``: this mesh may reach further upstream (smaller ξ) than the old one; the
-    nodes there take the old inflow column's values (a uniform layer continued upstream)."""
+    nodes there take the old inflow column's values (a uniform layer continued upstream).
+    ``extend_top``: this mesh may reach higher than the old one; the nodes above take the old top
+    row's values (the caller decides what the new layer holds)."""
     from scipy.interpolate import RegularGridInterpolator
 
     for name, V, m in groups:
@@ -127,7 +130,8 @@ def remap_groups(groups, arrays: dict, parts, where: str, extend_upstream: bool 
         lo = np.array([comm.allreduce(float(v), op=MPI.MIN) for v in lo])
         hi = np.array([comm.allreduce(float(v), op=MPI.MAX) for v in hi])
         tol = 1e-9
-        if (lo[0] < ux[0] - tol and not extend_upstream) or hi[0] > ux[-1] + tol or lo[1] < uz[0] - tol or hi[1] > uz[-1] + tol:
+        if ((lo[0] < ux[0] - tol and not extend_upstream) or hi[0] > ux[-1] + tol or lo[1] < uz[0] - tol
+                or (hi[1] > uz[-1] + tol and not extend_top)):
             raise ParameterError("remap", where, f"a checkpoint whose mesh covers [{lo[0]:g}, {hi[0]:g}] "
                                  f"x [{lo[1]:g}, {hi[1]:g}]",
                                  f"(it covers [{ux[0]:g}, {ux[-1]:g}] x [{uz[0]:g}, {uz[-1]:g}])")

@@ -98,8 +98,13 @@ from continuum.fem.solver import NewtonSolver, SolverOptions
 from continuum.front_case import FrontCase
 from continuum.physics import bagnold
 from continuum.physics.twophase import (cls_profile, contact_points, distance_to_segments, graded_nodes,
-                                        graded_rows, refine_window, zero_contour)
+                                        graded_rows, refine_window, top_rows, zero_contour)
 from continuum.physics.twophase import heaviside as heaviside_np
+
+
+# the default height: with `TwoPhaseSettings.top_growth` the rows above it are graded, those
+# below are the default mesh's (the stored runs')
+TOP_GRADED_FROM = 1.5
 
 
 @dataclass(frozen=True)
@@ -109,6 +114,10 @@ class TwoPhaseSettings:
     length_up: float = 40.0     # upstream of the initial H = 1/2 point
     length_down: float = 6.0    # downstream of it
     height: float = 1.5         # Z
+    top_growth: float | None = None   # rows above z = TOP_GRADED_FROM grow by this factor per row
+                                # up to Z (`top_rows`; None: uniform 1/nz to Z): a taller light-fluid
+                                # layer at a few rows' cost, the mesh below kept (so that a remap
+                                # keeps the old nodes)
     dx_front: float = 0.25
     dx_max: float = 1.0
     refine_up: float = 8.0      # the uniform dx_front region extends this far behind H = 1/2
@@ -251,6 +260,12 @@ class TwoPhaseSettings:
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo:
                 raise ParameterError(name, v, f"integers >= {lo}")
+        if self.top_growth is not None:
+            if not 1.0 < self.top_growth <= 2.0:
+                raise ParameterError("top_growth", self.top_growth, "(1, 2]")
+            if not self.height > TOP_GRADED_FROM + 1.0 / self.nz:
+                raise ParameterError("height", self.height, f"(TOP_GRADED_FROM + 1/nz = "
+                                     f"{TOP_GRADED_FROM + 1.0 / self.nz:g}, inf) h_inf with top_growth")
 
 
 def heaviside(phi, w):
@@ -296,6 +311,11 @@ class TwoPhaseFront:
             xs = np.linspace(0.0, s.length_down, int(round(s.length_down / s.dx_front)) + 1)
         nzc = int(round(s.height * s.nz))
         zs = np.linspace(0.0, s.height, nzc + 1)
+        if s.top_growth is not None:
+            nzc = int(round(TOP_GRADED_FROM * s.nz))
+            zs = np.concatenate([np.linspace(0.0, TOP_GRADED_FROM, nzc + 1),
+                                 top_rows(TOP_GRADED_FROM, s.height, 1.0 / s.nz, s.top_growth)[1:]])
+            nzc = len(zs) - 1
         if s.bed_refine > 1:   # rows below bed_layer split into bed_refine (the thin nose)
             nb = int(round(s.bed_layer * s.nz))
             fine = np.linspace(0.0, zs[nb], nb * s.bed_refine + 1)
@@ -1289,13 +1309,17 @@ class TwoPhaseFront:
                     f.unlink()
         self.comm.Barrier()
 
-    def load_checkpoint(self, directory, remap: bool = False, extend_upstream: bool = False) -> dict:
+    def load_checkpoint(self, directory, remap: bool = False, extend_upstream: bool = False,
+                        extend_top: bool = False) -> dict:
         """Restore a `save_checkpoint` state (U ← U_n) on any number of ranks; returns the
         caller's meta. ``remap``: the checkpoint is of another mesh covering this one (a finer
         window, other rows): the fields are interpolated (`checkpoint.remap_groups`), and the
         grain volume's bookkeeping restarts from the remapped state (its volume change from the
         checkpoint's is ``self.remap_volume_change``). ``extend_upstream`` (with ``remap``): this
-        domain may start further upstream; the old inflow column's state is continued there."""
+        domain may start further upstream; the old inflow column's state is continued there.
+        ``extend_top`` (with ``remap``): this domain may be taller; the new rows are light fluid
+        (ψ = 0, φ = -phi_cap) with the old top row's velocity, continued upward (the first solve
+        makes it this domain's)."""
         import json
         from pathlib import Path
 
@@ -1309,9 +1333,16 @@ class TwoPhaseFront:
             dg_p = self.s.pressure == "discontinuous"
             old_dg = np.any(np.concatenate([z["W1__keys"] for z in parts])[:, 2] != -1.0)
             keep = [g for g in groups if not (g[0] == "W1" and (dg_p or old_dg))]
-            ck.remap_groups(keep, arrays, parts, str(d), extend_upstream=extend_upstream)
+            ck.remap_groups(keep, arrays, parts, str(d), extend_upstream=extend_upstream,
+                            extend_top=extend_top)
             if len(keep) < len(groups):
-                self._remap_pressure(parts, str(d), extend_upstream, old_dg)
+                self._remap_pressure(parts, str(d), extend_upstream, old_dg, extend_top)
+            if extend_top:
+                z_old = float(np.concatenate([z["L__keys"] for z in parts])[:, 1].max())
+                above = self.L.tabulate_dof_coordinates()[:, 1] > z_old + 1e-9
+                self.phi.x.array[above] = self.phi_n.x.array[above] = -self.s.phi_cap
+                if self.conservative:
+                    self.psi.x.array[above] = self.psi_n.x.array[above] = 0.0
         else:
             ck.load_groups(*self._checkpoint_groups(), parts, str(d))
         for f in (self.U_n, self.U_nm1, self.phi, self.phi_n, self.psi, self.psi_n):
@@ -1335,7 +1366,7 @@ class TwoPhaseFront:
         self.set_advecting_velocity()
         return meta
 
-    def _remap_pressure(self, parts, where, extend_upstream, old_dg) -> None:
+    def _remap_pressure(self, parts, where, extend_upstream, old_dg, extend_top=False) -> None:
         """The remap's pressure where one of the two meshes' pressure is discontinuous: the old
         continuous pressure interpolated onto a Q1 space of this mesh, then into this pressure
         space; an old discontinuous pressure is not remapped (0: Newton's first guess only,
@@ -1350,7 +1381,7 @@ class TwoPhaseFront:
             return
         vals = {k: fem.Function(self.L) for k in targets}     # L is this mesh's Q1 space
         ck.remap_groups([ck.plain_group(self.L, "W1")], {"W1": {k: v.x.array for k, v in vals.items()}},
-                        parts, where, extend_upstream=extend_upstream)
+                        parts, where, extend_upstream=extend_upstream, extend_top=extend_top)
         for k, f in targets.items():
             vals[k].x.scatter_forward()
             p = fem.Function(Vp)

@@ -108,6 +108,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--bed-growth", type=float, default=None,
                     help="the rows above the bed's split rows grow by this factor per row (e.g. "
                          "1.1) instead of jumping to 1/nz")
+    ap.add_argument("--height", type=float, default=1.5,
+                    help="the domain's height Z (h_inf): the light fluid above the flow, open at the top")
+    ap.add_argument("--top-growth", type=float, default=None,
+                    help="the rows above z = 1.5 h_inf grow by this factor per row up to --height "
+                         "(e.g. 1.2; default: uniform 1/nz rows)")
     ap.add_argument("--newton-rtol", type=float, default=1e-6,
                     help="Newton's relative residual tolerance per step (docs/front.md, 'Cost')")
     ap.add_argument("--lag", type=int, default=5,
@@ -343,7 +348,7 @@ def main(argv=None) -> int:
     tp.initial_state()
     dofs = tp.W.dofmap.index_map.size_global * tp.W.dofmap.index_map_bs
     xg = np.linspace(-20.0, a.length_down, 8 * int(a.length_down + 20) + 1)
-    zg = np.linspace(0.0, s.height, 61)
+    zg = np.linspace(0.0, s.height, int(round(40 * s.height)) + 1)     # 0.025 h_inf apart
     P = Probe(tp.msh, np.array([[x, z] for z in zg for x in xg]))
     snaps, hist, profiles, stress_rows = [], [], [], []
     times = sorted(float(t) for t in a.snap.split(",") if float(t) <= a.t_end)
@@ -369,12 +374,16 @@ def main(argv=None) -> int:
             print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
     elif a.start_from:
         # the state and the stepping (BDF2 levels, dt) of the checkpoint; this run's history
-        L = tp.load_checkpoint(a.start_from, remap=a.remap, extend_upstream=a.extend_upstream)["loop"]
+        L = tp.load_checkpoint(a.start_from, remap=a.remap, extend_upstream=a.extend_upstream,
+                               extend_top=a.remap and a.height > checkpoint_settings(a.start_from)["height"])["loop"]
         tp.restart_volume_count()      # this run's mass error, not the source run's
         n, dt_nom, dt_prev = L["n"], L["dt_nom"], L["dt_prev"]
         times = [t for t in times if t > tp.t + 1e-9]
         if rank0:
             how = (f", remapped (grain volume {tp.remap_volume_change:+.2e} relative)" if a.remap else "")
+            if a.remap and a.height > checkpoint_settings(a.start_from)["height"]:
+                how += (f"; the light fluid continued from z = {checkpoint_settings(a.start_from)['height']:g} "
+                        f"to {a.height:g} h_inf")
             print(f"started from {a.start_from} at t = {tp.t:.4g}, step {n}{how}", flush=True)
 
     def snapshot(dt_last):
@@ -640,7 +649,7 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
                "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
-               "cls_band", "mist_return", *PHYSICS)
+               "cls_band", "mist_return", "height", "top_growth", *PHYSICS)
 # the columns of transient_stress.csv after t and ξ: `TwoPhaseFront.stress_columns` at each
 # snapshot, with the time term T (units ρ_b g h∞²; I_bed dimensionless), for case 3's balance on
 # the time-mean front (`average_front`)
@@ -650,6 +659,7 @@ OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, 
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
                 "inflow_psi": "tanh", "pressure": "continuous", "grad_div": 0.0,
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, "mist_return": False,
+                "height": 1.5, "top_growth": None,
                 **{k: None for k in PHYSICS}}
 
 
@@ -746,10 +756,16 @@ def write_budget(path, b: dict, col: dict) -> None:
 # what a run started from another's state (--start-from) must share with it: the mesh, the
 # interface's fields
 MESH_KEYS = ("froude", "nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "bed_growth",
-             "refine_window", "dx_window", "interface", "pressure", "h_inf")
+             "refine_window", "dx_window", "interface", "pressure", "h_inf", "height", "top_growth")
 # what --remap lets differ (the fields are interpolated; the domain must lie inside the old one)
 REMAP_KEYS = ("nz", "dx", "length_up", "length_down", "dx_max", "bed_refine", "bed_growth", "refine_window",
-              "dx_window", "pressure")
+              "dx_window", "pressure", "height", "top_growth")
+
+
+def checkpoint_settings(path) -> dict:
+    """The settings of the run whose checkpoint is in ``path``, with OLD_DEFAULTS for those added
+    after it."""
+    return {**OLD_DEFAULTS, **json.load(open(os.path.join(path, "checkpoint.json")))["settings"]}
 
 
 def start_from_error(a) -> str | None:
@@ -759,7 +775,7 @@ def start_from_error(a) -> str | None:
         return "start_from: give --resume or --start-from, not both"
     if not os.path.isfile(path):
         return f"start_from = {a.start_from}: valid range is a directory with checkpoint.json (none there)"
-    saved = {**OLD_DEFAULTS, **json.load(open(path))["settings"]}
+    saved = checkpoint_settings(a.start_from)
     mine = run_settings(a)
     if a.extend_upstream and not a.remap:
         return "extend_upstream: valid only with --remap"
@@ -792,7 +808,8 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             eta_air=a.eta_air, rho_ratio=a.rho_air, interface=a.interface,
                             cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
                             inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
-                            cls_bed=a.cls_bed, cls_band=a.cls_band, mist_return=a.mist_return)
+                            cls_bed=a.cls_bed, cls_band=a.cls_band, mist_return=a.mist_return,
+                            height=a.height, top_growth=a.top_growth)
 
 
 def explicit_args(argv=None) -> set:
@@ -807,7 +824,7 @@ def args_of_checkpoint(path: str, overrides: dict | None = None):
     """The driver's arguments of the run whose checkpoint.json is in ``path`` (settings added
     later take their old defaults), with ``overrides`` (argument name → value) applied."""
     a = build_parser().parse_args([])
-    saved = {**OLD_DEFAULTS, **json.load(open(os.path.join(path, "checkpoint.json")))["settings"]}
+    saved = checkpoint_settings(path)
     for k, v in {**saved, **(overrides or {})}.items():
         setattr(a, k, v)
     return a

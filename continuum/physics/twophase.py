@@ -163,6 +163,25 @@ def graded_rows(z0: float, z1: float, dz0: float, dz: float, growth: float) -> n
     raise ValueError(f"no grading from {dz0} to {dz} at <= {growth} in [{z0}, {z1}]")
 
 
+def top_rows(z0: float, z1: float, dz: float, growth: float) -> np.ndarray:
+    """Nodes from z0 to z1 (> z0 + dz) in m rows dz g, dz g², ..., dz g^m with 1 < g <= growth,
+    for the smallest m that reaches z1 at ``growth`` (a light-fluid layer coarsened upward from
+    the uniform rows of size dz below z0); rows of (z1 - z0)/m if even g = 1 overshoots."""
+    from scipy.optimize import brentq
+    span = z1 - z0
+    if not (span > dz > 0.0 and 1.0 < growth):
+        raise ValueError(f"top rows from {z0} to {z1} at dz {dz}, growth {growth}: need z1 - z0 > dz > 0, growth > 1")
+    m = 1
+    while dz * sum(growth ** k for k in range(1, m + 1)) < span:
+        m += 1
+    if m * dz >= span:
+        return np.linspace(z0, z1, m + 1)
+    g = brentq(lambda g: dz * sum(g ** k for k in range(1, m + 1)) - span, 1.0, growth, xtol=1e-15)
+    nodes = z0 + np.concatenate([[0.0], np.cumsum(dz * g ** np.arange(1, m + 1))])
+    nodes[-1] = z1
+    return nodes
+
+
 def refine_window(x: np.ndarray, a: float, b: float, dx_w: float, growth: float = 1.08) -> np.ndarray:
     """The nodes ``x`` with the window [a, b] at the spacing ``dx_w``, graded into x's own spacing.
 
