@@ -730,10 +730,12 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         # the run's volume change is again its boundaries' outflow
         g = tmp_path / "g"
         p = run([], "--t-end", "0.45", "--start-from", str(b), "--remap", "--height", "2.5", "--top-growth", "1.2",
-                "--out", str(g))
+                "--mist-return", "--mist-droplets", "--out", str(g))
         assert "the light fluid continued from z = 1.5 to 2.5 h_inf" in p.stdout
         sg = json.loads((g / "summary.json").read_text())
         assert sg["settings"]["height"] == 2.5 and sg["settings"]["top_growth"] == 1.2
+        # (the start-up sheds no droplet: all that is returned is far mist)
+        assert sg["settings"]["mist_droplets"] is True and sg["droplets_returned"] == 0.0 < sg["mist_returned"]
         from continuum.physics.twophase import top_rows
         parts = [np.load(b / f) for f in sorted(os.listdir(b)) if f.startswith("checkpoint.") and f.endswith(".npz")]
         K = np.concatenate([z["L__keys"] for z in parts])
@@ -1665,6 +1667,43 @@ def test_the_mist_is_put_back_on_the_interface_volume_for_volume():
     from continuum.errors import ParameterError
     with pytest.raises(ParameterError, match="mist_return"):
         TwoPhaseSettings(mist_return=True)
+
+
+def test_a_detached_droplet_is_put_back_with_mist_droplets():
+    # a droplet of ψ = 0.9 in the light fluid above the front's body (its own ψ = 1/2 contour,
+    # so φ > 0 in it: no distance threshold can call it mist; at Fr 2 the rising sheet carries
+    # such droplets out by the top): with mist_droplets, return_mist removes it and puts its
+    # volume back on the band, ∫ψ kept, and re-initialises φ, so the next flow step has no
+    # droplet; without, it stays
+    case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+    kw = dict(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
+              interface="conservative", mist_return=True)
+    res = {}
+    for drops in (False, True):
+        tp = TwoPhaseFront(case, TwoPhaseSettings(mist_droplets=drops, **kw))
+        tp.initial_state()
+        X = tp.L.tabulate_dof_coordinates()
+        blob = np.hypot(X[:, 0] + 4.0, X[:, 1] - 1.3) < 0.3
+        assert blob.sum() >= 4
+        tp.psi.x.array[blob] = 0.9
+        tp.reinitialise()
+        assert np.all(tp.phi.x.array[blob] > 0)
+        V1 = tp.volume()
+        M = tp.return_mist()
+        assert tp.volume() == pytest.approx(V1, rel=1e-14)
+        res[drops] = (tp, M, blob)
+    tp, M, blob = res[True]
+    assert np.all(tp.psi.x.array[blob] == 0.0) and np.all(tp.phi.x.array[blob] < 0)
+    # the droplet's part: its ∫ψ over the nodes that were not far mist already
+    assert tp._pending_droplets > 0.5 * 0.9 * 0.25 and M >= tp._pending_droplets
+    keep, M_keep, blob = res[False]
+    # (the kept droplet is on the band: it takes its share δ 4ψ(1 - ψ) of the far mist)
+    assert np.all((keep.psi.x.array[blob] >= 0.9) & (keep.psi.x.array[blob] < 0.91))
+    assert keep._pending_droplets == 0.0 and np.all(keep.phi.x.array[blob] > 0)
+    assert M - M_keep == pytest.approx(tp._pending_droplets, rel=1e-9)
+    from continuum.errors import ParameterError
+    with pytest.raises(ParameterError, match="mist_droplets"):
+        TwoPhaseSettings(interface="conservative", mist_droplets=True)
 
 
 def test_level_set_volume_bookkeeping_takes_the_inflow_grains_below_z_1():

@@ -9,7 +9,7 @@ from scipy import integrate
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
 from continuum.physics.twophase import (capsule_distance, capsule_flow, contact_points, distance_to_segments,
-                                        front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, top_rows, heaviside, heaviside_integral,
+                                        front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, top_rows, detached_patches, heaviside, heaviside_integral,
                                         layer_shear_rate, layer_velocity, profile_differences,
                                         profile_stations, refine_window, zero_contour)
 
@@ -153,6 +153,19 @@ def test_top_rows_grow_from_the_uniform_rows_to_the_height(z1, growth, rows):
 def test_top_rows_are_uniform_where_even_no_growth_overshoots():
     # 0.25 needs 3 rows at 1.05 (0.215 in 2), and 3 rows of 0.1 already overshoot: 3 of 0.25/3
     assert np.allclose(np.diff(top_rows(1.5, 1.75, 0.1, 1.05)), 0.25 / 3)
+
+
+def test_detached_patches_are_the_grains_touching_neither_the_inflow_nor_the_bed():
+    g = np.zeros((30, 12))            # i along ξ from the inflow, j up from the bed
+    g[:20, :6] = 1.0                  # the body, from the inflow column
+    g[20, 6], g[21, 7], g[22, 8] = 0.6, 0.7, 0.9   # a filament off its corner, diagonal steps
+    g[25:27, 0:2] = 0.8               # a blob resting on the bed ahead
+    g[24:26, 9:11] = 0.5              # a droplet in the light fluid (ψ = 1/2 counts as grains)
+    g[10, 10] = 0.49                  # mist: below 1/2, not a patch
+    d = detached_patches(g)
+    assert d.shape == g.shape and d.sum() == 4 and np.all(d[24:26, 9:11])
+    g[23, 9] = 0.6                    # the filament now reaches the droplet: one body
+    assert not detached_patches(g).any()
 
 
 def test_refine_window_grades_into_the_base_spacing():

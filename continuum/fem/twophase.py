@@ -186,6 +186,10 @@ class TwoPhaseSettings:
                                  # at Fr 2 and 3 it rises from the contact point with the light
                                  # fluid and leaves by the top (docs/front.md, "Where the Fr 2 and
                                  # Fr 3 fronts' grains go")
+    mist_droplets: bool = False  # with mist_return: the grains (ψ ≥ 1/2) detached from the body (a
+                                 # connected patch of nodes touching neither the inflow column nor
+                                 # the bed, `detached_patches`) are mist too: at Fr 2 the rising
+                                 # sheet carries such droplets out by the top
     pressure: str = "discontinuous"   # Q2-P1disc, so that ∫_K ∇·u = 0 on every cell (the
                                  # constants are in the pressure space); "continuous": Taylor-Hood
                                  # Q2-Q1, whose cells the interface crosses have cell-mean ∇·u up
@@ -249,6 +253,8 @@ class TwoPhaseSettings:
             raise ParameterError("cls_band", self.cls_band, f"[phi_cap = {self.phi_cap:g}, inf) h_inf")
         if not (self.cls_bed >= 0 and math.isfinite(self.cls_bed)):
             raise ParameterError("cls_bed", self.cls_bed, "[0, inf) h_inf")
+        if self.mist_droplets and not self.mist_return:
+            raise ParameterError("mist_droplets", self.mist_droplets, "false without mist_return")
         if self.mist_return and self.interface != "conservative":
             raise ParameterError("mist_return", self.mist_return, "false with the level set (ψ is the "
                                  "conservative interface's)")
@@ -370,6 +376,7 @@ class TwoPhaseFront:
         self.t = 0.0
         self.V_out, self.V_out_since = {}, 0.0     # grain volume out by boundary (`accept`)
         self.mist_returned, self._pending_mist = 0.0, 0.0    # `return_mist`'s, accumulated
+        self.droplets_returned, self._pending_droplets = 0.0, 0.0   # its detached patches' part
         self.n_trapped = 0
 
     # ------------------------------------------------------------ set-up
@@ -970,7 +977,7 @@ class TwoPhaseFront:
         run's state); the transport's bookkeeping (V_target) is kept."""
         self.volume0 = self.volume()
         self.V_out, self.V_out_since = {}, self.t
-        self.mist_returned = 0.0
+        self.mist_returned = self.droplets_returned = 0.0
 
     def boundary_flux(self) -> float:
         """Grain volume leaving Ω per unit time, ∫ H(φ) u·n ds."""
@@ -1094,6 +1101,14 @@ class TwoPhaseFront:
         unchanged to round-off, so the transport's bookkeeping stays closed; removing ψ < 1/2
         moves no contour. Returns M (collective)."""
         psi, far = self.psi.x.array, self.phi.x.array <= -self.s.phi_cap + 1e-9
+        self._pending_droplets = 0.0
+        if self.s.mist_droplets:
+            drop = self.detached_patches()
+            if self.comm.allreduce(int(drop.any()), op=MPI.MAX):
+                self._mist_f.x.array[:] = np.where(drop & ~far, psi, 0.0)
+                self._pending_droplets = self.comm.allreduce(fem.assemble_scalar(self._mist_forms[0]),
+                                                             op=MPI.SUM)
+            far = far | drop
         g = np.where(far, 0.0, np.clip(4.0 * psi * (1.0 - psi), 0.0, None))
         self._mist_f.x.array[:] = np.where(far, psi, 0.0)
         self._mist_g.x.array[:] = g
@@ -1105,7 +1120,29 @@ class TwoPhaseFront:
         self._mist_d.x.array[:] = new - psi
         psi[:] = new
         self.psi.x.scatter_forward()
+        if self._pending_droplets > 0.0:
+            self.reinitialise()    # a droplet's contour is gone: the next flow step's H(φ) without it
         return float(M)
+
+    def detached_patches(self) -> np.ndarray:
+        """The nodes of this rank's ψ (Q1, local with ghosts) in a patch of ψ ≥ 1/2 that touches
+        neither the inflow column nor the bed: grains detached from the body, in the light fluid
+        (`physics.twophase.detached_patches` on the nodal grid xs × zs, which every rank holds
+        whole: one allreduce of the grid). Collective."""
+        from continuum.physics.twophase import detached_patches
+        if not hasattr(self, "_grid_ij"):
+            X = self.L.tabulate_dof_coordinates()[:, :2]
+            i = np.clip(np.searchsorted(self.xs, X[:, 0] - 1e-9), 0, len(self.xs) - 1)
+            j = np.clip(np.searchsorted(self.zs, X[:, 1] - 1e-9), 0, len(self.zs) - 1)
+            if not (np.allclose(self.xs[i], X[:, 0], atol=1e-8) and np.allclose(self.zs[j], X[:, 1], atol=1e-8)):
+                raise RuntimeError("detached_patches: the Q1 nodes are not the grid xs x zs")
+            self._grid_ij = (i, j)
+        i, j = self._grid_ij
+        n_own = self.L.dofmap.index_map.size_local
+        grid = np.zeros((len(self.xs), len(self.zs)))
+        grid[i[:n_own], j[:n_own]] = self.psi.x.array[:n_own]
+        self.comm.Allreduce(MPI.IN_PLACE, grid, op=MPI.SUM)
+        return detached_patches(grid)[i, j]
 
     def set_flow(self, velocity):
         """Prescribe the velocity (a callable x -> (2, N) array, nondimensional) at every time
@@ -1127,6 +1164,7 @@ class TwoPhaseFront:
             for g, v in self._pending_by.items():
                 self.V_out[g] = self.V_out.get(g, 0.0) + v
             self.mist_returned += self._pending_mist
+            self.droplets_returned += self._pending_droplets
             self.volume_defect = self.volume() / self.V_target - 1.0
             return rate
         if n_step % self.s.reinit_every == 0:
@@ -1296,7 +1334,8 @@ class TwoPhaseFront:
             full = {"ranks": self.comm.size, "ndofs": int(self.W.dofmap.index_map.size_global),
                     "front": {**{k: getattr(self, k) for k in self._SCALARS},
                               "V_out": self.V_out, "V_out_since": self.V_out_since,
-                              "mist_returned": self.mist_returned}, **meta}
+                              "mist_returned": self.mist_returned,
+                              "droplets_returned": self.droplets_returned}, **meta}
             with open(d / "checkpoint.tmp.json", "w") as fh:
                 json.dump(full, fh, default=float)
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
@@ -1356,6 +1395,7 @@ class TwoPhaseFront:
         self.V_out = {g: float(v) for g, v in meta["front"].get("V_out", {}).items()}
         self.V_out_since = float(meta["front"].get("V_out_since", self.t))
         self.mist_returned = float(meta["front"].get("mist_returned", 0.0))
+        self.droplets_returned = float(meta["front"].get("droplets_returned", 0.0))
         if remap:
             # the old mesh's tracked volume is not this mesh's integral of the same state
             v_old = self.V_target

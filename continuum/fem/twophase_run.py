@@ -143,6 +143,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the conservative interface's mist (psi farther than 0.5 h_inf into the light "
                          "fluid) put back on the interface each step, volume for volume (at Fr 2 and 3 "
                          "it leaves by the top otherwise)")
+    ap.add_argument("--mist-droplets", action="store_true",
+                    help="with --mist-return: grains detached from the body (a patch of psi >= 1/2 touching "
+                         "neither the inflow column nor the bed) are mist too")
     ap.add_argument("--cls-bed", type=float, default=0.0,
                     help="the compression fades out below this height (h_inf)")
     ap.add_argument("--reinit-every", type=int, default=5)
@@ -542,6 +545,7 @@ def main(argv=None) -> int:
         # with --mist-return: the mist put back on the interface since since_t (what would have
         # risen with the light fluid and left by the top)
         "mist_returned": tp.mist_returned if tp.conservative else None,
+        "droplets_returned": tp.droplets_returned if tp.conservative else None,
         "wall_time_s": time.perf_counter() - t0,
         "theory_H_at_inflow": h_inflow,
         # the H = 1/2 point (m, in the front's frame: `continuum inspect` centres its picture there)
@@ -649,7 +653,7 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
                "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
-               "cls_band", "mist_return", "height", "top_growth", *PHYSICS)
+               "cls_band", "mist_return", "mist_droplets", "height", "top_growth", *PHYSICS)
 # the columns of transient_stress.csv after t and ξ: `TwoPhaseFront.stress_columns` at each
 # snapshot, with the time term T (units ρ_b g h∞²; I_bed dimensionless), for case 3's balance on
 # the time-mean front (`average_front`)
@@ -659,7 +663,7 @@ OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, 
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
                 "inflow_psi": "tanh", "pressure": "continuous", "grad_div": 0.0,
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, "mist_return": False,
-                "height": 1.5, "top_growth": None,
+                "height": 1.5, "top_growth": None, "mist_droplets": False,
                 **{k: None for k in PHYSICS}}
 
 
@@ -699,6 +703,7 @@ def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) ->
         row["outflow"] = tp._pending_flux / dt
         row["mass_error"] = tp.mass_error()
         row["mist_returned"] = tp.mist_returned
+        row["droplets_returned"] = tp.droplets_returned
         for name in ("in", "top", "down", "bed"):
             row[f"outflow_{name}"] = tp._pending_by.get(name, 0.0) / dt
         row.update(budget_row(tp.column_budget(), wet))
@@ -809,7 +814,7 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
                             inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                             cls_bed=a.cls_bed, cls_band=a.cls_band, mist_return=a.mist_return,
-                            height=a.height, top_growth=a.top_growth)
+                            mist_droplets=a.mist_droplets, height=a.height, top_growth=a.top_growth)
 
 
 def explicit_args(argv=None) -> set:

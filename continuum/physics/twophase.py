@@ -208,6 +208,17 @@ def refine_window(x: np.ndarray, a: float, b: float, dx_w: float, growth: float 
     return np.concatenate([x[x < lo], inner, x[x > hi]])
 
 
+def detached_patches(psi_grid: np.ndarray) -> np.ndarray:
+    """On a nodal grid ψ[i, j] (i along ξ from the inflow, j up from the bed): the nodes of the
+    patches of ψ ≥ 1/2 (8-connected, so that a filament one node wide along a diagonal is one
+    patch) that touch neither the inflow column i = 0 nor the bed j = 0: grains detached from the
+    body, in the light fluid. A boolean array of ψ's shape."""
+    from scipy import ndimage
+    lab, n = ndimage.label(psi_grid >= 0.5, structure=np.ones((3, 3), dtype=int))
+    attached = np.union1d(lab[0, :], lab[:, 0])
+    return (lab > 0) & ~np.isin(lab, attached)
+
+
 def zero_contour(xy: np.ndarray, f: np.ndarray) -> np.ndarray:
     """Segments (M, 2, 2) of the zero contour of the bilinear fields of quadrilateral cells.
 
