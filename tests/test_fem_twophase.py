@@ -1706,6 +1706,58 @@ def test_a_detached_droplet_is_put_back_with_mist_droplets():
         TwoPhaseSettings(interface="conservative", mist_droplets=True)
 
 
+MIST_REACH_SCRIPT = """
+import json
+import numpy as np
+from mpi4py import MPI
+from continuum.front_case import FrontCase
+from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
+case = FrontCase(froude=0.5, eps_gamma=1e-3, delta_p=1e-3)
+s = TwoPhaseSettings(length_up=12.0, length_down=6.0, refine_up=6.0, dx_front=0.5, nz=8,
+                     interface="conservative", mist_return=True, mist_reach=1.0)
+tp = TwoPhaseFront(case, s)
+tp.initial_state()
+X = tp.L.tabulate_dof_coordinates()
+far = tp.phi.x.array <= -s.phi_cap + 1e-9
+tp.psi.x.array[far] = 0.0                # no other mist: the blob's return alone
+blob = far & (np.hypot(X[:, 0] + 3.0, X[:, 1] - 1.5) < 1.01)     # on the top row, 1.5 h∞ wide
+tp.psi.x.array[blob] = 0.3
+V1, before = tp.volume(), tp.psi.x.array.copy()
+M = tp.return_mist()
+V2 = tp.volume()
+gained = tp.psi.x.array - before
+comm = tp.comm
+xb = comm.allgather(X[blob, 0])
+xb = np.concatenate(xb)
+reach = (X[:, 0] >= xb.min() - 1.0 - 1e-9) & (X[:, 0] <= xb.max() + 1.0 + 1e-9)
+out = {"M": M, "rel": V2 / V1 - 1.0, "blob_nodes": comm.allreduce(int(blob.sum())),
+       "blob_gain": comm.allreduce(float(np.abs(gained[blob] + 0.3).max(initial=0.0)), op=MPI.MAX),
+       "outside": comm.allreduce(float(np.abs(gained[~reach & ~blob]).max(initial=0.0)), op=MPI.MAX),
+       "inside": comm.allreduce(float(gained[reach & ~blob].max(initial=0.0)), op=MPI.MAX)}
+if comm.rank == 0:
+    print(json.dumps(out))
+"""
+
+
+@pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.mpi)])
+def test_the_mist_goes_back_near_where_it_was_with_mist_reach(tmp_path, ranks):
+    # a blob of ψ = 0.3 in the light fluid above the body (the initial state's own far mist
+    # cleared) with mist_reach = 1: its volume goes back on the band of the columns within 1 h∞
+    # of it only, ∫ψ kept to round-off, the same on 2 ranks (the columns' sums are reduced)
+    assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
+    script = tmp_path / "reach.py"
+    script.write_text(MIST_REACH_SCRIPT)
+    prefix = [MPIRUN, "-n", str(ranks)] if ranks > 1 else []
+    p = subprocess.run(prefix + [sys.executable, str(script)], env=ENV, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    r = json.loads([ln for ln in p.stdout.strip().splitlines() if ln.startswith("{")][-1])
+    assert r["blob_nodes"] >= 4 and r["M"] > 0 and abs(r["rel"]) < 1e-14
+    assert r["blob_gain"] == 0.0 and r["outside"] == 0.0 and r["inside"] > 0
+    from continuum.errors import ParameterError
+    with pytest.raises(ParameterError, match="mist_reach"):
+        TwoPhaseSettings(interface="conservative", mist_reach=1.0)
+
+
 def test_level_set_volume_bookkeeping_takes_the_inflow_grains_below_z_1():
     # the level set's V_target follows ∫ H(φ) u·n except on the inflow, where with the sharp
     # value it is ∫_0^1 u·n: with the Dirichlet Bagnold profile exactly -Σ Simpson(u_B - c)

@@ -9,7 +9,7 @@ from scipy import integrate
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
 from continuum.physics.twophase import (capsule_distance, capsule_flow, contact_points, distance_to_segments,
-                                        front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, top_rows, detached_patches, heaviside, heaviside_integral,
+                                        front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, top_rows, detached_patches, mist_return_shifts, heaviside, heaviside_integral,
                                         layer_shear_rate, layer_velocity, profile_differences,
                                         profile_stations, refine_window, zero_contour)
 
@@ -166,6 +166,24 @@ def test_detached_patches_are_the_grains_touching_neither_the_inflow_nor_the_bed
     assert d.shape == g.shape and d.sum() == 4 and np.all(d[24:26, 9:11])
     g[23, 9] = 0.6                    # the filament now reaches the droplet: one body
     assert not detached_patches(g).any()
+
+
+def test_mist_return_shifts_put_each_columns_mist_back_within_reach():
+    x = np.concatenate([np.linspace(-5.0, 0.0, 11), np.linspace(0.1, 6.0, 60)])   # graded columns
+    G = np.where(x < 4.0, 0.1 + 0.01 * x ** 2, 0.0)        # the band ends at the nose, x = 4
+    M = np.zeros_like(x)
+    i_nose, i_far = np.argmin(np.abs(x - 4.2)), np.argmin(np.abs(x - 6.0))
+    M[i_nose], M[i_far] = 0.3, 0.05          # mist over the nose, and 2 h∞ ahead of it
+    d = mist_return_shifts(M, G, x, 0.5)
+    assert np.dot(d, G) == pytest.approx(M.sum(), rel=1e-14)
+    # the nose's mist on the band within 0.5 of x = 4.2 (3.7-4.0), in proportion to G; the far
+    # mist, with no band within reach, spread over the whole band
+    near = (x >= 4.2 - 0.5) & (x < 4.0)
+    glob = 0.05 / G.sum()
+    assert np.allclose(d[near], 0.3 / G[near].sum() + glob, rtol=1e-13)
+    assert np.allclose(d[~near & (G > 0)], glob, rtol=1e-13)
+    # an infinite reach is the uniform return M / ∫g
+    assert np.allclose(mist_return_shifts(M, G, x, 1e9), M.sum() / G.sum(), rtol=1e-13)
 
 
 def test_refine_window_grades_into_the_base_spacing():

@@ -98,7 +98,7 @@ from continuum.fem.solver import NewtonSolver, SolverOptions
 from continuum.front_case import FrontCase
 from continuum.physics import bagnold
 from continuum.physics.twophase import (cls_profile, contact_points, distance_to_segments, graded_nodes,
-                                        graded_rows, refine_window, top_rows, zero_contour)
+                                        graded_rows, mist_return_shifts, refine_window, top_rows, zero_contour)
 from continuum.physics.twophase import heaviside as heaviside_np
 
 
@@ -190,6 +190,9 @@ class TwoPhaseSettings:
                                  # connected patch of nodes touching neither the inflow column nor
                                  # the bed, `detached_patches`) are mist too: at Fr 2 the rising
                                  # sheet carries such droplets out by the top
+    mist_reach: float | None = None   # with mist_return: the mist goes back to the band within
+                                 # this distance along ξ of its column (h∞, `mist_return_shifts`);
+                                 # None: to the whole band, uniformly
     pressure: str = "discontinuous"   # Q2-P1disc, so that ∫_K ∇·u = 0 on every cell (the
                                  # constants are in the pressure space); "continuous": Taylor-Hood
                                  # Q2-Q1, whose cells the interface crosses have cell-mean ∇·u up
@@ -253,6 +256,9 @@ class TwoPhaseSettings:
             raise ParameterError("cls_band", self.cls_band, f"[phi_cap = {self.phi_cap:g}, inf) h_inf")
         if not (self.cls_bed >= 0 and math.isfinite(self.cls_bed)):
             raise ParameterError("cls_bed", self.cls_bed, "[0, inf) h_inf")
+        if self.mist_reach is not None and not (self.mist_return and self.mist_reach > 0
+                                                 and math.isfinite(self.mist_reach)):
+            raise ParameterError("mist_reach", self.mist_reach, "(0, inf) h_inf, with mist_return")
         if self.mist_droplets and not self.mist_return:
             raise ParameterError("mist_droplets", self.mist_droplets, "false without mist_return")
         if self.mist_return and self.interface != "conservative":
@@ -1099,7 +1105,9 @@ class TwoPhaseFront:
         interface's band, with δ = M / ∫4ψ(1 - ψ): on the tanh profile of width ε a uniform
         normal shift of the contour by 4 ε δ (~1e-6 h∞ per step at Fr 2's loss). ∫ψ is
         unchanged to round-off, so the transport's bookkeeping stays closed; removing ψ < 1/2
-        moves no contour. Returns M (collective)."""
+        moves no contour. With ``mist_reach`` δ is a column's (`mist_return_shifts`): the mist
+        goes back to the band within mist_reach of its column along ξ. With ``mist_droplets``
+        the detached patches of ψ ≥ 1/2 are mist too. Returns M (collective)."""
         psi, far = self.psi.x.array, self.phi.x.array <= -self.s.phi_cap + 1e-9
         self._pending_droplets = 0.0
         if self.s.mist_droplets:
@@ -1116,7 +1124,18 @@ class TwoPhaseFront:
         if M == 0.0 or G <= 0.0:
             self._mist_d.x.array[:] = 0.0
             return 0.0
-        new = np.where(far, 0.0, psi + (M / G) * g)
+        if self.s.mist_reach is None:
+            shift = M / G
+        else:       # column by column: Q1 on the tensor grid, ∫f = Σ f_n A_n (trapezoid, exact)
+            i, _ = self._grid_indices()
+            n_own = self.L.dofmap.index_map.size_local
+            A = self._lumped[:n_own]
+            cols = [np.bincount(i[:n_own], weights=(v[:n_own] * A), minlength=len(self.xs))
+                    for v in (np.where(far, psi, 0.0), g)]
+            for c in cols:
+                self.comm.Allreduce(MPI.IN_PLACE, c, op=MPI.SUM)
+            shift = mist_return_shifts(cols[0], cols[1], self.xs, self.s.mist_reach)[i]
+        new = np.where(far, 0.0, psi + shift * g)
         self._mist_d.x.array[:] = new - psi
         psi[:] = new
         self.psi.x.scatter_forward()
@@ -1124,20 +1143,27 @@ class TwoPhaseFront:
             self.reinitialise()    # a droplet's contour is gone: the next flow step's H(φ) without it
         return float(M)
 
+    def _grid_indices(self):
+        """(i, j): the local Q1 nodes' indices in the grid xs × zs, and ``_lumped``, their
+        trapezoid weights (∫f = Σ f_n A_n for a bilinear f)."""
+        if not hasattr(self, "_grid_ij"):
+            X = self.L.tabulate_dof_coordinates()[:, :2]
+            i = np.clip(np.searchsorted(self.xs, X[:, 0] - 1e-9), 0, len(self.xs) - 1)
+            j = np.clip(np.searchsorted(self.zs, X[:, 1] - 1e-9), 0, len(self.zs) - 1)
+            if not (np.allclose(self.xs[i], X[:, 0], atol=1e-8) and np.allclose(self.zs[j], X[:, 1], atol=1e-8)):
+                raise RuntimeError("the Q1 nodes are not the grid xs x zs")
+            self._grid_ij = (i, j)
+            half = [0.5 * np.diff(v, prepend=v[0]) + 0.5 * np.diff(v, append=v[-1]) for v in (self.xs, self.zs)]
+            self._lumped = half[0][i] * half[1][j]
+        return self._grid_ij
+
     def detached_patches(self) -> np.ndarray:
         """The nodes of this rank's ψ (Q1, local with ghosts) in a patch of ψ ≥ 1/2 that touches
         neither the inflow column nor the bed: grains detached from the body, in the light fluid
         (`physics.twophase.detached_patches` on the nodal grid xs × zs, which every rank holds
         whole: one allreduce of the grid). Collective."""
         from continuum.physics.twophase import detached_patches
-        if not hasattr(self, "_grid_ij"):
-            X = self.L.tabulate_dof_coordinates()[:, :2]
-            i = np.clip(np.searchsorted(self.xs, X[:, 0] - 1e-9), 0, len(self.xs) - 1)
-            j = np.clip(np.searchsorted(self.zs, X[:, 1] - 1e-9), 0, len(self.zs) - 1)
-            if not (np.allclose(self.xs[i], X[:, 0], atol=1e-8) and np.allclose(self.zs[j], X[:, 1], atol=1e-8)):
-                raise RuntimeError("detached_patches: the Q1 nodes are not the grid xs x zs")
-            self._grid_ij = (i, j)
-        i, j = self._grid_ij
+        i, j = self._grid_indices()
         n_own = self.L.dofmap.index_map.size_local
         grid = np.zeros((len(self.xs), len(self.zs)))
         grid[i[:n_own], j[:n_own]] = self.psi.x.array[:n_own]

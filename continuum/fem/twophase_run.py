@@ -146,6 +146,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--mist-droplets", action="store_true",
                     help="with --mist-return: grains detached from the body (a patch of psi >= 1/2 touching "
                          "neither the inflow column nor the bed) are mist too")
+    ap.add_argument("--mist-reach", type=float, default=None,
+                    help="with --mist-return: the mist goes back to the interface within this distance "
+                         "along xi of where it was (h_inf; default: the whole interface, uniformly)")
     ap.add_argument("--cls-bed", type=float, default=0.0,
                     help="the compression fades out below this height (h_inf)")
     ap.add_argument("--reinit-every", type=int, default=5)
@@ -653,7 +656,7 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
                "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
-               "cls_band", "mist_return", "mist_droplets", "height", "top_growth", *PHYSICS)
+               "cls_band", "mist_return", "mist_droplets", "mist_reach", "height", "top_growth", *PHYSICS)
 # the columns of transient_stress.csv after t and ξ: `TwoPhaseFront.stress_columns` at each
 # snapshot, with the time term T (units ρ_b g h∞²; I_bed dimensionless), for case 3's balance on
 # the time-mean front (`average_front`)
@@ -663,7 +666,7 @@ OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, 
                 "newton_rtol": 1e-10, "lag": 1, "interface": "levelset", "cls_eps": 0.5, "cls_eps_abs": None,
                 "inflow_psi": "tanh", "pressure": "continuous", "grad_div": 0.0,
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, "mist_return": False,
-                "height": 1.5, "top_growth": None, "mist_droplets": False,
+                "height": 1.5, "top_growth": None, "mist_droplets": False, "mist_reach": None,
                 **{k: None for k in PHYSICS}}
 
 
@@ -814,7 +817,7 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
                             inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                             cls_bed=a.cls_bed, cls_band=a.cls_band, mist_return=a.mist_return,
-                            mist_droplets=a.mist_droplets, height=a.height, top_growth=a.top_growth)
+                            mist_droplets=a.mist_droplets, mist_reach=a.mist_reach, height=a.height, top_growth=a.top_growth)
 
 
 def explicit_args(argv=None) -> set:

@@ -219,6 +219,33 @@ def detached_patches(psi_grid: np.ndarray) -> np.ndarray:
     return (lab > 0) & ~np.isin(lab, attached)
 
 
+def mist_return_shifts(M_col, G_col, x, reach: float) -> np.ndarray:
+    """The mist's return, column by column: the mist M_i taken from column i (at x_i, sorted)
+    goes to the band's columns within ``reach`` of it in proportion to their band weight G_k
+    (∫4ψ(1 - ψ) over the column), so that each column's ψ gains δ_k 4ψ(1 - ψ) with
+    δ_k = Σ_{i: |x_k - x_i| ≤ reach} M_i / S_i, S_i = Σ_{|x_k - x_i| ≤ reach} G_k; where S_i = 0
+    (no band within reach) M_i goes to the whole band. Σ δ_k G_k = Σ M_i exactly: the
+    grains shed at the nose are put back on the nose."""
+    M, G, x = (np.asarray(v, dtype=float) for v in (M_col, G_col, x))
+    lo = np.searchsorted(x, x - reach, side="left")
+    hi = np.searchsorted(x, x + reach, side="right")          # window [lo, hi)
+    cG = np.concatenate([[0.0], np.cumsum(G)])
+    S = cG[hi] - cG[lo]
+    local = (M > 0) & (S > 0)
+    c = np.where(local, M / np.where(S > 0, S, 1.0), 0.0)
+    d = np.zeros(len(x) + 1)
+    np.add.at(d, lo, c)
+    np.add.at(d, hi, -c)
+    cover = np.zeros(len(x) + 1, dtype=int)      # the windows over each column (exact zeros
+    np.add.at(cover, lo[local], 1)               # outside them, not the cumsum's round-off)
+    np.add.at(cover, hi[local], -1)
+    delta = np.where(np.cumsum(cover)[:-1] > 0, np.cumsum(d)[:-1], 0.0)
+    rest = M[(M > 0) & ~local].sum()
+    if rest > 0:
+        delta = delta + rest / G.sum()
+    return delta
+
+
 def zero_contour(xy: np.ndarray, f: np.ndarray) -> np.ndarray:
     """Segments (M, 2, 2) of the zero contour of the bilinear fields of quadrilateral cells.
 
