@@ -184,6 +184,11 @@ def test_mist_return_shifts_put_each_columns_mist_back_within_reach():
     assert np.allclose(d[~near & (G > 0)], glob, rtol=1e-13)
     # an infinite reach is the uniform return M / ∫g
     assert np.allclose(mist_return_shifts(M, G, x, 1e9), M.sum() / G.sum(), rtol=1e-13)
+    # ψ's undershoots make a column's mist negative: it is returned (taken back) all the same
+    # (dropping it left a Fr 2 run's transport closure at 1.8e-5 after 8 time units)
+    M[10] = -0.02
+    d = mist_return_shifts(M, G, x, 0.5)
+    assert np.dot(d, G) == pytest.approx(M.sum(), rel=1e-14) and d[10] < 0
 
 
 def test_refine_window_grades_into_the_base_spacing():

@@ -231,7 +231,7 @@ def mist_return_shifts(M_col, G_col, x, reach: float) -> np.ndarray:
     hi = np.searchsorted(x, x + reach, side="right")          # window [lo, hi)
     cG = np.concatenate([[0.0], np.cumsum(G)])
     S = cG[hi] - cG[lo]
-    local = (M > 0) & (S > 0)
+    local = (M != 0) & (S > 0)    # (M < 0 too: ψ's undershoots in the light fluid are mist)
     c = np.where(local, M / np.where(S > 0, S, 1.0), 0.0)
     d = np.zeros(len(x) + 1)
     np.add.at(d, lo, c)
@@ -240,8 +240,8 @@ def mist_return_shifts(M_col, G_col, x, reach: float) -> np.ndarray:
     np.add.at(cover, lo[local], 1)               # outside them, not the cumsum's round-off)
     np.add.at(cover, hi[local], -1)
     delta = np.where(np.cumsum(cover)[:-1] > 0, np.cumsum(d)[:-1], 0.0)
-    rest = M[(M > 0) & ~local].sum()
-    if rest > 0:
+    rest = M[(M != 0) & ~local].sum()
+    if rest != 0:
         delta = delta + rest / G.sum()
     return delta
 
