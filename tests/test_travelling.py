@@ -225,3 +225,22 @@ def test_compare_with_profile_is_zero_for_the_theory_itself_under_both_alignment
     m2 = t.compare_with_profile(0.7 * X, Hh, X, Hh, h_lo=F.h_f + 0.05, levels=lev)
     assert m2["front_length_sim"] == pytest.approx(0.7 * m2["front_length_theory"], rel=1e-10)
     assert m2["rms"] > 0.01 and m2["rms_inflection_tangent"] > 0.01
+
+
+def test_front_length_ignores_a_raised_toe_at_the_contact_point():
+    # the mean Fr 2 front: H falls to 0.08 and rises again to 0.22 in the last 0.2 h∞ before the
+    # contact point. The H = 0.2 point is where H falls through 0.2 from the body, not the
+    # bump's crossing nearest the tip (that made two runs' lengths differ by 1.2 h∞ for a bump
+    # 0.017 apart, measured); a monotone front has the same point either way
+    from continuum.physics.travelling import BODY_LEVEL, _crossing, front_length
+    x = np.linspace(-20.0, 12.0, 3201)
+    H = 0.5 * (1.0 - np.tanh(x / 4.0))
+    L0 = front_length(x, H)
+    assert L0 == pytest.approx(4.0 * (np.arctanh(0.6) - np.arctanh(-0.6)), rel=1e-4)
+    bump = H + 0.21 * np.exp(-((x - 10.0) / 0.08) ** 2)
+    assert bump[np.argmin(np.abs(x - 10.0))] > 0.2 and BODY_LEVEL > 0.8
+    assert front_length(x, bump) == pytest.approx(L0, rel=1e-4)
+    assert _crossing(x, bump, 0.5) == pytest.approx(0.0, abs=1e-6)
+    # a profile that never reaches BODY_LEVEL: the crossing nearest the tip, as before
+    low = 0.8 * H
+    assert _crossing(x, low, 0.2) == pytest.approx(4.0 * np.arctanh(1.0 - 2 * 0.25), abs=1e-3)

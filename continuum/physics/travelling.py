@@ -83,10 +83,28 @@ def column_moments(z, u):
     return float(q), float(q / h), float(h * integrate.simpson(u * u, x=z) / q**2)
 
 
+#: `_crossing` follows the profile from its tip-most point at this depth or more towards the tip
+BODY_LEVEL = 0.9
+
+
 def _crossing(x, H, level):
-    """x where H crosses `level`, searching from the tip (largest x) upstream; linear interp."""
+    """x where H falls through `level` on the way from the body to the tip; linear interp.
+
+    For a level below BODY_LEVEL the search starts at the tip-most point with H ≥ BODY_LEVEL
+    and goes towards the tip, so that a raised toe at the contact point (the mean Fr 2 front's
+    rises from 0.08 to 0.22 in its last 0.2 h∞, measured) is not taken for the front's H = 0.2
+    point: searched from the tip it was, and the 0.2-0.8 length jumped by 1.2 h∞ between two
+    runs whose profiles differ by 0.017 there. Otherwise (and for a profile that never reaches
+    BODY_LEVEL) the crossing nearest the tip. Monotone fronts: the same point either way."""
     order = np.argsort(x)[::-1]
-    xs, Hs = np.asarray(x)[order], np.asarray(H)[order]
+    xs, Hs = np.asarray(x, dtype=float)[order], np.asarray(H, dtype=float)[order]
+    body = np.nonzero(Hs >= BODY_LEVEL)[0]
+    if level < BODY_LEVEL and body.size and body[0] > 0:
+        below = np.nonzero(Hs[:body[0]] < level)[0]      # tip-side of the body's tip-most point
+        if below.size:
+            i = below[-1] + 1                            # the first point below level from the body
+            t = (level - Hs[i - 1]) / (Hs[i] - Hs[i - 1])
+            return float(xs[i - 1] + t * (xs[i] - xs[i - 1]))
     above = np.nonzero(Hs >= level)[0]
     if above.size == 0 or above[0] == 0:
         raise ParameterError("profile", f"H never crosses {level} from below", "a front with H from < level to > level")
