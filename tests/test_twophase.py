@@ -83,6 +83,26 @@ def test_cls_layer_integral_and_stress_balance_and_its_bagnold_limit():
     assert np.all(rates > 1.5) and errs[2] < 1.2e-3                # measured 1.11e-3
 
 
+def test_layer_grain_flux_tends_to_bagnolds_and_reads_the_production_layer():
+    """The smoothed layer's grain flux ∫H u dz: w, η_a, ε -> 0 at r = 1e-3 towards the Bagnold
+    flux of the grains' weight in the light fluid (g (1 - r)), at rate ~2 in w; at the fronts'
+    settings (w = 1/nz = 0.1, η_a = 0.01, r = 1e-3, ε_γ = 1e-2, δ_p = 1e-3) it differs from
+    the exact ū (g = 1, the inflow's and c) by less than 2e-3 at Fr 0.5-3 (docs/front.md)."""
+    from continuum.physics.twophase import layer_grain_flux
+    from continuum.front_case import FrontCase
+    d, r = 0.0234, 1e-3
+    qb = bagnold.mean_velocity(1.0, THETA, d, RHEO, 0.6, g=1.0 - r)
+    errs = [abs(layer_grain_flux(THETA, RHEO, d, 0.6, w, r, 1e-3, 1e-5, 1e-4) / qb - 1.0)
+            for w in (0.04, 0.02, 0.01)]
+    assert np.all(np.log2(np.array(errs[:-1]) / np.array(errs[1:])) > 1.5) and errs[2] < 5e-4
+    for fr, bound in ((0.5, 2e-3), (1.0, 1e-3), (2.0, 3e-4), (3.0, 2e-4)):
+        case = FrontCase(froude=fr, eps_gamma=1e-2, delta_p=1e-3)
+        dh = case.d / case.h
+        ub = bagnold.mean_velocity(1.0, case.theta, dh, case.rheo, case.phi, g=1.0)
+        q = layer_grain_flux(case.theta, case.rheo, dh, case.phi, 0.1, 1e-3, 1e-2, 1e-2, 1e-3)
+        assert abs(q / ub - 1.0) < bound, fr
+
+
 def test_zero_contour_and_distance_are_exact_for_a_linear_field():
     xs, zs = np.linspace(0, 2, 9), np.linspace(0, 1, 6)
     X, Z = np.meshgrid(xs, zs, indexing="ij")

@@ -121,6 +121,25 @@ def layer_velocity(z, theta: float, rheology, d_over_h: float, phi: float, w: fl
     return out
 
 
+def layer_grain_flux(theta: float, rheology, d_over_h: float, phi: float, w: float, r: float,
+                     eta_a: float, eps: float, delta_p: float, shape: str = "heaviside",
+                     n_gauss: int = 12) -> float:
+    """q = ∫ H(1 - z) u(z) dz of the smoothed flat layer (L): the grain flux its uniform flow
+    carries per unit width (units h∞ sqrt(g h∞)), by Gauss quadrature on u = `layer_velocity`
+    over [0, 1 + band] (H = 0 above). Against Bagnold's ū (the inflow's, and c) it says by how
+    much the smoothed model's uniform flow differs from the one the front is fed with."""
+    prof = LAYER_SHAPES[shape][0]
+    band = LAYER_SHAPES[shape][2] * w
+    edges = np.unique(np.concatenate([np.linspace(0.0, max(1.0 - band, 0.0), 65),
+                                      np.linspace(max(1.0 - band, 0.0), 1.0 + band, 129)]))
+    xg, wg = np.polynomial.legendre.leggauss(n_gauss)
+    a, b = edges[:-1, None], edges[1:, None]
+    zq = (0.5 * (a + b) + 0.5 * (b - a) * xg).ravel()
+    wq = (0.5 * (b - a) * wg).ravel()
+    u = layer_velocity(zq, theta, rheology, d_over_h, phi, w, r, eta_a, eps, delta_p, shape=shape)
+    return float(np.sum(wq * prof(1.0 - zq, w) * u))
+
+
 # ---------------------------------------------------------------- level-set geometry
 def graded_nodes(x0: float, x_fine: float, x1: float, dx: float, dx_max: float,
                  growth: float = 1.08) -> np.ndarray:
