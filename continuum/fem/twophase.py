@@ -276,7 +276,7 @@ class TwoPhaseSettings:
             if not 1.0 < self.top_growth <= 2.0:
                 raise ParameterError("top_growth", self.top_growth, "(1, 2]")
             if not self.height > TOP_GRADED_FROM + 1.0 / self.nz:
-                raise ParameterError("height", self.height, f"(TOP_GRADED_FROM + 1/nz = "
+                raise ParameterError("height", self.height, f"({TOP_GRADED_FROM:g} + 1/nz = "
                                      f"{TOP_GRADED_FROM + 1.0 / self.nz:g}, inf) h_inf with top_growth")
 
 
