@@ -1377,6 +1377,19 @@ def test_args_of_checkpoint_take_the_runs_settings_old_defaults_and_overrides(tm
     assert s.interface == "conservative" and s.slip_ramp is False and s.inflow_psi == "tanh"
 
 
+def _run_script_json(tmp_path, name, text, ranks, *args):
+    """Write ``text`` to tmp_path/name, run it on ``ranks`` ranks, return its last JSON line
+    (PETSc may print its unused-options warning after it, on DOLFINx 0.9)."""
+    assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
+    script = tmp_path / name
+    script.write_text(text)
+    prefix = [MPIRUN, "-n", str(ranks)] if ranks > 1 else []
+    p = subprocess.run(prefix + [sys.executable, str(script), *args], env=ENV,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    return json.loads([ln for ln in p.stdout.strip().splitlines() if ln.startswith("{")][-1])
+
+
 REMAP_SCRIPT = """
 import json, sys
 import numpy as np
@@ -1472,15 +1485,7 @@ def test_remap_interpolates_a_checkpoint_onto_a_refined_mesh_exactly_for_bilinea
     # bilinear function, which the tensor-grid interpolation reproduces exactly on a mesh with a
     # refined window, split and graded bed rows and a shorter domain; the grain integrals ∫ψ on both are
     # the exact ones of their domains (the bookkeeping restarts from the new one)
-    assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
-    script = tmp_path / "remap.py"
-    script.write_text(REMAP_SCRIPT)
-    prefix = [MPIRUN, "-n", str(ranks)] if ranks > 1 else []
-    p = subprocess.run(prefix + [sys.executable, str(script), str(tmp_path)], env=ENV,
-                       capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stderr[-2000:]
-    # the last JSON line (PETSc may print its unused-options warning after it, on DOLFINx 0.9)
-    r = json.loads([ln for ln in p.stdout.strip().splitlines() if ln.startswith("{")][-1])
+    r = _run_script_json(tmp_path, "remap.py", REMAP_SCRIPT, ranks, str(tmp_path))
     na, nb, za, zb = r["cells"]
     assert nb > na and zb > za                   # the remap is onto a different, finer mesh
     # exact up to the checkpoint's keys, coordinates rounded to 9 decimals: |∇f| 5e-10 per axis
@@ -1744,13 +1749,7 @@ def test_the_mist_goes_back_near_where_it_was_with_mist_reach(tmp_path, ranks):
     # a blob of ψ = 0.3 in the light fluid above the body (the initial state's own far mist
     # cleared) with mist_reach = 1: its volume goes back on the band of the columns within 1 h∞
     # of it only, ∫ψ kept to round-off, the same on 2 ranks (the columns' sums are reduced)
-    assert ranks == 1 or MPIRUN is not None, "mpirun is missing: scripts/setup installs openmpi-bin"
-    script = tmp_path / "reach.py"
-    script.write_text(MIST_REACH_SCRIPT)
-    prefix = [MPIRUN, "-n", str(ranks)] if ranks > 1 else []
-    p = subprocess.run(prefix + [sys.executable, str(script)], env=ENV, capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stderr[-2000:]
-    r = json.loads([ln for ln in p.stdout.strip().splitlines() if ln.startswith("{")][-1])
+    r = _run_script_json(tmp_path, "reach.py", MIST_REACH_SCRIPT, ranks)
     assert r["blob_nodes"] >= 4 and r["M"] > 0 and abs(r["rel"]) < 1e-14
     assert r["blob_gain"] == 0.0 and r["outside"] == 0.0 and r["inside"] > 0
     from continuum.errors import ParameterError

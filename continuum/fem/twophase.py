@@ -321,13 +321,12 @@ class TwoPhaseFront:
         if layer:   # the verification layer (lab frame, uniform cells over [0, length_down])
             self.c = 0.0
             xs = np.linspace(0.0, s.length_down, int(round(s.length_down / s.dx_front)) + 1)
-        nzc = int(round(s.height * s.nz))
-        zs = np.linspace(0.0, s.height, nzc + 1)
-        if s.top_growth is not None:
-            nzc = int(round(TOP_GRADED_FROM * s.nz))
-            zs = np.concatenate([np.linspace(0.0, TOP_GRADED_FROM, nzc + 1),
+        if s.top_growth is None:
+            zs = np.linspace(0.0, s.height, int(round(s.height * s.nz)) + 1)
+        else:
+            zs = np.concatenate([np.linspace(0.0, TOP_GRADED_FROM, int(round(TOP_GRADED_FROM * s.nz)) + 1),
                                  top_rows(TOP_GRADED_FROM, s.height, 1.0 / s.nz, s.top_growth)[1:]])
-            nzc = len(zs) - 1
+        nzc = len(zs) - 1
         if s.bed_refine > 1:   # rows below bed_layer split into bed_refine (the thin nose)
             nb = int(round(s.bed_layer * s.nz))
             fine = np.linspace(0.0, zs[nb], nb * s.bed_refine + 1)

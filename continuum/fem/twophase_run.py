@@ -380,16 +380,17 @@ def main(argv=None) -> int:
             print(f"resumed at t = {tp.t:.4g}, step {n}", flush=True)
     elif a.start_from:
         # the state and the stepping (BDF2 levels, dt) of the checkpoint; this run's history
+        z_old = checkpoint_settings(a.start_from)["height"]
+        extend_top = a.remap and a.height > z_old
         L = tp.load_checkpoint(a.start_from, remap=a.remap, extend_upstream=a.extend_upstream,
-                               extend_top=a.remap and a.height > checkpoint_settings(a.start_from)["height"])["loop"]
+                               extend_top=extend_top)["loop"]
         tp.restart_volume_count()      # this run's mass error, not the source run's
         n, dt_nom, dt_prev = L["n"], L["dt_nom"], L["dt_prev"]
         times = [t for t in times if t > tp.t + 1e-9]
         if rank0:
             how = (f", remapped (grain volume {tp.remap_volume_change:+.2e} relative)" if a.remap else "")
-            if a.remap and a.height > checkpoint_settings(a.start_from)["height"]:
-                how += (f"; the light fluid continued from z = {checkpoint_settings(a.start_from)['height']:g} "
-                        f"to {a.height:g} h_inf")
+            if extend_top:
+                how += f"; the light fluid continued from z = {z_old:g} to {a.height:g} h_inf"
             print(f"started from {a.start_from} at t = {tp.t:.4g}, step {n}{how}", flush=True)
 
     def snapshot(dt_last):
