@@ -228,17 +228,22 @@ def test_every_twophase_case_file_is_a_valid_run():
         seen[os.path.basename(path)] = a
     assert "front_fr05_refined.toml" in seen and "front_fr05_stationary.toml" in seen
     st, ref = seen["front_fr05_stationary.toml"], seen["front_fr05_refined.toml"]
-    # the stationary front is the refined one with the interface's width at 0.4 cell
+    # the stationary front is the refined one with the interface's width at 0.4 cell and, as
+    # Fig. data_rescaled's model since the twenty-fourth session, the mist and droplets returned
+    # on the nose (at Fr 0.5 a change of round-off: docs/front.md)
+    mist = {"mist_return": True, "mist_droplets": True, "mist_reach": 1.0}
     diff = {k for k in vars(st) if getattr(st, k) != getattr(ref, k)}
-    assert diff == {"cls_eps"} and st.cls_eps == 0.4 and ref.cls_eps == 0.5
+    assert diff == {"cls_eps", *mist} and st.cls_eps == 0.4 and ref.cls_eps == 0.5
     # Fig. data_rescaled's runs: one contact model and one interface at every Fr (the steady
     # Fr 0.5 front's), the rest (the domain, the refined window where the contact point is,
     # the light fluid's viscosity, the shear-rate regularisation) chosen per Fr
     model = ("interface", "cls_eps", "slip_friction", "slip_zone", "air_escape", "pressure", "rho_air",
-             "inflow_psi", "nz", "dx", "dx_window", "bed_growth", "bed_refine", "dt_max", "contact_slip")
+             "inflow_psi", "nz", "dx", "dx_window", "bed_growth", "bed_refine", "dt_max", "contact_slip",
+             *mist)
     runs = ("front_fr05_stationary.toml", "front_fr1_twophase.toml", "front_fr2_coulomb.toml",
             "front_fr3_coulomb.toml")
     assert [seen[r].froude for r in runs] == [0.5, 1.0, 2.0, 3.0]
+    assert {k: getattr(st, k) for k in mist} == mist
     for r in runs[1:]:
         assert {k: getattr(seen[r], k) for k in model} == {k: getattr(st, k) for k in model}, r
 

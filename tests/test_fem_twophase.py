@@ -950,6 +950,22 @@ def test_window_contact_motion_in_the_run_and_aligned_frames(tmp_path):
     assert window_contact_motion(str(tmp_path / "none"), avg) is None
 
 
+def test_data_rescaled_model_includes_the_mist_return():
+    # the mist's return is part of the model: a summary written before its keys existed ran
+    # without it, so it differs from a run with it, and the label says which
+    sys.path.insert(0, os.path.join(REPO, "validation"))
+    from front_data_rescaled import contact_model, model_label
+    base = {"interface": "conservative", "cls_eps": 0.4, "slip_zone": 0.125, "slip_friction": 0.76,
+            "air_escape": 5.0, "pressure": "discontinuous", "rho_ratio": 1e-3}
+    old = contact_model({"settings": base})
+    off = contact_model({"settings": {**base, "mist_return": False, "mist_droplets": False, "mist_reach": None}})
+    on = contact_model({"settings": {**base, "mist_return": True, "mist_droplets": True, "mist_reach": 1.0}})
+    assert old == off != on and contact_model({}) is None
+    assert model_label(off) == "Coulomb zone μ_b = 0.76, ε = 0.4 cell"
+    assert model_label(on) == "Coulomb zone μ_b = 0.76, ε = 0.4 cell, mist and droplets returned within 1 h∞"
+    assert model_label({**on, "mist_droplets": False, "mist_reach": None}).endswith(", mist returned")
+
+
 def test_data_rescaled_figure_of_time_means(tmp_path):
     # two synthetic runs, Fr 0.5 and 2, each the alpha = 5/4 front plus opposite waves: each
     # mean is compared with its own Fr's fronts (RMS ~ 0 against 5/4); bad input in one line

@@ -106,21 +106,29 @@ def load_run(arg: str) -> dict:
 
 # the settings that make a run's contact model and interface (the rest, the domain, the refined
 # window, the light fluid's viscosity, are chosen per Fr; validation/cases/front_fr*_coulomb.toml)
-MODEL_KEYS = ("interface", "cls_eps", "slip_zone", "slip_friction", "air_escape", "pressure", "rho_ratio")
+MODEL_KEYS = ("interface", "cls_eps", "slip_zone", "slip_friction", "air_escape", "pressure", "rho_ratio",
+              "mist_return", "mist_droplets", "mist_reach")
+#: a summary written before a model key existed ran with its default
+MODEL_DEFAULTS = {"mist_return": False, "mist_droplets": False, "mist_reach": None}
 
 
 def contact_model(summary: dict) -> dict | None:
     """A run's contact model and interface from its summary.json's settings (None: a summary
     without settings)."""
     st = summary.get("settings")
-    return None if st is None else {k: st.get(k) for k in MODEL_KEYS}
+    return None if st is None else {k: st.get(k, MODEL_DEFAULTS.get(k)) for k in MODEL_KEYS}
 
 
 def model_label(m: dict | None) -> str:
     if m is None:
         return "model unknown"
     bed = f"Coulomb zone μ_b = {m['slip_friction']:g}" if m["slip_friction"] else "free-slip zone"
-    return f"{bed}, ε = {m['cls_eps']:g} cell" if m["interface"] == "conservative" else f"{bed}, level set"
+    if m["interface"] != "conservative":
+        return f"{bed}, level set"
+    mist = "" if not m.get("mist_return") else (
+        ", mist" + (" and droplets" if m.get("mist_droplets") else "") + " returned"
+        + (f" within {m['mist_reach']:g} h∞" if m.get("mist_reach") is not None else ""))
+    return f"{bed}, ε = {m['cls_eps']:g} cell{mist}"
 
 
 def main(argv=None) -> int:
