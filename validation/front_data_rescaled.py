@@ -40,11 +40,13 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-#: the stored runs of Fig. data_rescaled with one model (validation/checkpoints/NAME, each from
-#: its case file) and the start of each one's averaging window: after its body has settled
-#: (docs/front.md, "Fig. data_rescaled with one model at Fr 0.5, 1 and 2" and "Fr 3 continued
-#: with one model")
-STORED_RUNS = (("fr05", 100.0), ("fr1", 152.0), ("fr2", 100.0), ("fr3", 120.0))
+#: the stored runs of Fig. data_rescaled with one model (validation/checkpoints/NAME: each the
+#: state of its case file's run, continued with the mist and droplets returned, which the case
+#: files have since the twenty-fourth session) and the start of each one's averaging window:
+#: after the switch's transient, the body settled (docs/front.md, "The figure without the
+#: loss"). The runs before the return (fr05, fr1, fr2, fr3 from t = 100, 152, 100, 120) drew the
+#: figure of the twenty-first session.
+STORED_RUNS = (("fr05_reach", 201.0), ("fr1_reach", 201.0), ("fr2_reach", 175.0), ("fr3_reach", 195.0))
 
 
 def stored_runs(out: str, names=STORED_RUNS) -> list:
