@@ -110,15 +110,15 @@ def load_run(arg: str) -> dict:
 # window, the light fluid's viscosity, are chosen per Fr; validation/cases/front_fr*_coulomb.toml)
 MODEL_KEYS = ("interface", "cls_eps", "slip_zone", "slip_friction", "air_escape", "pressure", "rho_ratio",
               "mist_return", "mist_droplets", "mist_reach")
-#: a summary written before a model key existed ran with its default
-MODEL_DEFAULTS = {"mist_return": False, "mist_droplets": False, "mist_reach": None}
 
 
 def contact_model(summary: dict) -> dict | None:
     """A run's contact model and interface from its summary.json's settings (None: a summary
-    without settings)."""
+    without settings). A key missing from an older summary takes the value the runs had before
+    it existed (the checkpoints' `OLD_DEFAULTS`)."""
+    from continuum.fem.twophase_run import OLD_DEFAULTS
     st = summary.get("settings")
-    return None if st is None else {k: st.get(k, MODEL_DEFAULTS.get(k)) for k in MODEL_KEYS}
+    return None if st is None else {k: st.get(k, OLD_DEFAULTS.get(k)) for k in MODEL_KEYS}
 
 
 def model_label(m: dict | None) -> str:
