@@ -11,6 +11,7 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid  # np.trapz is deprecated in NumPy 2 (Debian 13)
 
 pytest.importorskip("dolfinx")
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings  # noqa: E402
@@ -27,6 +28,7 @@ LAYER_SCRIPT = """
 import json, sys
 import numpy as np
 from mpi4py import MPI
+from scipy.integrate import trapezoid
 from continuum.front_case import FrontCase
 from continuum.fem.twophase import TwoPhaseFront, TwoPhaseSettings
 from continuum.fem.probes import Probe
@@ -56,7 +58,7 @@ bal = {"tau_b": float(np.abs(st["tau_b"][k] / (wt * np.sin(tp.theta) * hg) - 1.0
 if MPI.COMM_WORLD.rank == 0:
     print(json.dumps({"converged": rep["converged"], "u": u[:, 0].tolist(), "w": u[:, 1].tolist(),
                       "err_smoothed": float(np.abs(u[:, 0] - ue).max() / ue.max()),
-                      "flux_ratio": float(np.trapz(u[g, 0], z[g]) / np.trapz(ub[g], z[g])),
+                      "flux_ratio": float(trapezoid(u[g, 0], z[g]) / trapezoid(ub[g], z[g])),
                       "balance": bal}))
 """
 
@@ -742,7 +744,7 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         psi = np.concatenate([z["L__psi"] for z in parts]).ravel()
         top = np.isclose(K[:, 1], 1.5)
         o = np.argsort(K[top, 0])
-        gain = 0.5 * (top_rows(1.5, 2.5, 1.0 / 8, 1.2)[1] - 1.5) * np.trapz(psi[top][o], K[top, 0][o])
+        gain = 0.5 * (top_rows(1.5, 2.5, 1.0 / 8, 1.2)[1] - 1.5) * trapezoid(psi[top][o], K[top, 0][o])
         assert gain > 0
         assert sg["remap_volume_change"] == pytest.approx(gain / (sg["volume_start"] - gain), rel=1e-9)
         assert sg["mass_error"] * sg["volume_start"] == pytest.approx(
