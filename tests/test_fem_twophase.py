@@ -785,7 +785,8 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         y = np.genfromtxt(b / name, delimiter=",", skip_header=1)
         assert x.shape == y.shape, name
         assert np.allclose(x, y, rtol=tol, atol=tol * np.nanmax(np.abs(x)), equal_nan=True), \
-            (name, np.nanmax(np.abs(x - y)))
+            (name, np.nanmax(np.abs(x - y)), open(a / name).readline().strip().split(",")[int(np.nanargmax(
+                np.nanmax(np.abs(x - y), axis=0)))], x[np.unravel_index(np.nanargmax(np.abs(x - y)), x.shape)[0]].tolist())
     ha = np.genfromtxt(a / "history.csv", delimiter=",", names=True)
     hb = np.genfromtxt(b / "history.csv", delimiter=",", names=True)
     for k in ("t", "step", "dt", "halvings", "xi_tip", "n_contacts", "volume_defect", "q_max"):
