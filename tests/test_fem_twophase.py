@@ -667,6 +667,15 @@ def test_validation_average_of_a_run(tmp_path):
     assert tab["alpha_1"]["rms_inflection_tangent"] > 0.1
 
 
+def where_differs(path, x, y) -> tuple:
+    """For a failed comparison of two CSV tables: the file, the largest |x - y|, its column's name
+    and x's row there."""
+    d = np.abs(x - y)
+    row, col = np.unravel_index(np.nanargmax(d), d.shape)
+    header = path.read_text().split("\n", 1)[0].split(",")
+    return path.name, float(d[row, col]), header[col], x[row].tolist()
+
+
 @pytest.mark.parametrize("ranks, interface", [(1, "levelset"), (2, "levelset"), (1, "conservative")])
 def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interface):
     # a serial run to t = 0.6 in one go, and the same run stopped at 0.3 then resumed (the
@@ -785,8 +794,7 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
         y = np.genfromtxt(b / name, delimiter=",", skip_header=1)
         assert x.shape == y.shape, name
         assert np.allclose(x, y, rtol=tol, atol=tol * np.nanmax(np.abs(x)), equal_nan=True), \
-            (name, np.nanmax(np.abs(x - y)), open(a / name).readline().strip().split(",")[int(np.nanargmax(
-                np.nanmax(np.abs(x - y), axis=0)))], x[np.unravel_index(np.nanargmax(np.abs(x - y)), x.shape)[0]].tolist())
+            where_differs(a / name, x, y)
     ha = np.genfromtxt(a / "history.csv", delimiter=",", names=True)
     hb = np.genfromtxt(b / "history.csv", delimiter=",", names=True)
     for k in ("t", "step", "dt", "halvings", "xi_tip", "n_contacts", "volume_defect", "q_max"):
