@@ -798,11 +798,7 @@ def test_validation_resume_continues_to_the_same_result(tmp_path, ranks, interfa
     ha = np.genfromtxt(a / "history.csv", delimiter=",", names=True)
     hb = np.genfromtxt(b / "history.csv", delimiter=",", names=True)
     for k in ("t", "step", "dt", "halvings", "xi_tip", "n_contacts", "volume_defect", "q_max"):
-        # the conservative interface's volume defect is round-off itself (5e-15); on DOLFINx
-        # 0.9 two identical runs already differ in its last bits before the resume point
-        # (-4.996e-15 against -4.774e-15 at step 10), all else bitwise
-        atol = 1e-13 if (k == "volume_defect" and interface == "conservative") else tol
-        assert np.allclose(ha[k], hb[k], rtol=tol, atol=atol, equal_nan=True), k
+        assert np.allclose(ha[k], hb[k], rtol=tol, atol=tol, equal_nan=True), k
     sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
     assert sa["steps"] == sb["steps"] == 21 and sa["t"] == sb["t"]
     # the outflow by boundary is carried by the checkpoint: the resumed run's count is the

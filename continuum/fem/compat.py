@@ -24,6 +24,19 @@ if DOLFINX_VERSION >= (0, 10):  # io.gmsh, SNES NonlinearProblem, properties: no
 
 ScalarType = PETSc.ScalarType
 
+# PETSc >= 3.20 (Debian 13's 3.22) computes GMRES's multiple dot products and updates (VecMDot,
+# VecMAXPY) with BLAS gemv, whose last bits vary with where the vectors sit in memory: two
+# identical serial runs of the front then differed by 1e-16 from the first GMRES-lagged Newton
+# iteration on (measured by varying PYTHONHASHSEED, which moves the allocations; with gemv off,
+# or on 3.18's loops, every run gives the same bits, and a resumed run the uninterrupted one's:
+# docs/numerics.md). Set before any vector is made; a user's own setting wins
+PETSC_VERSION = PETSc.Sys.getVersion()
+if PETSC_VERSION >= (3, 20, 0):
+    for _key in ("vec_mdot_use_gemv", "vec_maxpy_use_gemv"):
+        if not PETSc.Options().hasName(_key):
+            PETSc.Options()[_key] = 0
+        PETSc.Options().getBool(_key)   # read once: a process without GMRES warns of it otherwise
+
 
 def has_adios2() -> bool:
     """Whether VTXWriter (ADIOS2) is available (False on Debian 12's 0.5.2)."""
