@@ -27,10 +27,13 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from continuum.cases import BagnoldCase
-from continuum.fem.layer import BagnoldLayer
-from continuum.fem.probes import Probe, gauss_line
-from continuum.physics import longwave as lw
+# the checkout's package without `pip install -e` too: the suite runs this script under mpirun
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from continuum.cases import BagnoldCase  # noqa: E402
+from continuum.fem.layer import BagnoldLayer  # noqa: E402
+from continuum.fem.probes import Probe, gauss_line  # noqa: E402
+from continuum.physics import longwave as lw  # noqa: E402
 
 
 def bump(x, L, A, w):
