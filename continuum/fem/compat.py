@@ -32,10 +32,11 @@ ScalarType = PETSc.ScalarType
 # docs/numerics.md). Set before any vector is made; a user's own setting wins
 PETSC_VERSION = PETSc.Sys.getVersion()
 if PETSC_VERSION >= (3, 20, 0):
+    _opts = PETSc.Options()
     for _key in ("vec_mdot_use_gemv", "vec_maxpy_use_gemv"):
-        if not PETSc.Options().hasName(_key):
-            PETSc.Options()[_key] = 0
-        PETSc.Options().getBool(_key)   # read once: a process without GMRES warns of it otherwise
+        if not _opts.hasName(_key):
+            _opts[_key] = 0
+        _opts.getBool(_key)   # read once: a process without GMRES warns of it otherwise
 
 
 def has_adios2() -> bool:
