@@ -69,7 +69,14 @@ def main(argv=None):
         raise SystemExit(f"error: run_dir: no checkpoint.json in {a.run_dir}")
     if a.units <= 0:
         raise SystemExit(f"error: --units = {a.units}: valid range is > 0")
-    ranks = [int(r) for r in a.ranks.split(",")]
+    try:
+        ranks = [int(r) for r in a.ranks.split(",")]
+    except ValueError:
+        ranks = []
+    if not ranks or min(ranks) < 1:
+        raise SystemExit(f"error: --ranks = {a.ranks}: valid values are comma-separated integers >= 1")
+    if a.repeat < 1:
+        raise SystemExit(f"error: --repeat = {a.repeat}: valid range is >= 1")
     res = {n: [] for n in ranks}
     for _ in range(a.repeat):          # interleaved, so that a change of load hits both
         for n in ranks:
