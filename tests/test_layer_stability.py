@@ -317,3 +317,28 @@ def test_bad_inputs_raise_parameter_error():
         ls.operators(ls.newtonian_base(1.0, 0.3), complex(np.nan, 0.0))
     with pytest.raises(ParameterError, match="V = 3"):
         ls.max_spatial_growth(ls.mu_i_base(R, TH, 1.0), 3.0, 20)
+
+
+def test_validation_script_writes_its_numbers(tmp_path):
+    """validation/layer_stability.py at a coarse N: its summary holds the checked numbers (the
+    long-wave ν equal to the closed form, the Fr 1 decaying source within the measured e-fold)."""
+    import json
+    import runpy
+    import sys
+    from pathlib import Path
+    script = Path(__file__).resolve().parents[1] / "validation" / "layer_stability.py"
+    argv = sys.argv
+    sys.argv = [str(script), "--n", "24", "--out", str(tmp_path)]
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    finally:
+        sys.argv = argv
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["froude_c_long_wave"] == pytest.approx(0.638896, abs=1e-6)
+    for fr, d in s["froudes"].items():
+        assert d["nu_rel_error"] < 1e-8, fr
+        assert d["spatial_max_rate_front_frame"] == pytest.approx(d["gaster_rate_at_temporal_max"], rel=2e-2)
+        assert d["re_sigma_at_k2"] < 0, fr
+    assert s["froudes"]["1"]["spatial_efold_front_frame"] == pytest.approx(87.2, rel=1e-2)
+    assert s["fr1_decaying_source"]["within_measured"]
+    assert (tmp_path / "stability.png").stat().st_size > 0
