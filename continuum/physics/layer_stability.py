@@ -68,6 +68,7 @@ import numpy as np
 from scipy import linalg
 
 from continuum.errors import ParameterError, require_positive
+from continuum.physics.longwave import friction_m
 from continuum.physics.rheology import Rheology
 
 
@@ -108,11 +109,9 @@ def mu_i_base(rheology: Rheology, theta: float, froude: float) -> BaseFlow:
     `longwave.bagnold_law`; with s = ζ = sqrt(1 - z), a = 5 Fr/2, m = I μ'(I) at I_θ:
     u0 = (2/3) a (1 - s³), u0' = a s, η_t = (m/a) s, α = m/(2a), b = tan θ - m/2,
     η_0 = (tan θ/a) s."""
-    rheology.check_theta(theta)
     fr = require_positive("froude", froude)
     t = math.tan(theta)
-    I = float(rheology.inverse(t))
-    m = float(I * rheology.dmu_dI(I))
+    m = friction_m(rheology, theta)        # checks θ
     a = 2.5 * fr
     arr = lambda x: np.asarray(x, dtype=float)  # noqa: E731
     return BaseFlow("mu_i", t, 2,
