@@ -412,7 +412,10 @@ def test_conservative_interface_settings_are_checked():
                      ({"cls_bed": -1.0}, "cls_bed"), ({"cls_steps": -1}, "cls_steps"),
                      ({"interface": "conservative", "reinit_keep_contact": 0.5}, "reinit_keep_contact"),
                      ({"inflow_psi": "exact"}, "inflow_psi"), ({"pressure": "dg"}, "pressure"),
-                     ({"grad_div": -1.0}, "grad_div"), ({"grad_div": float("nan")}, "grad_div")):
+                     ({"grad_div": -1.0}, "grad_div"), ({"grad_div": float("nan")}, "grad_div"),
+                     ({"inflow_wave": ((0.2, 1.0),)}, "inflow_wave"),
+                     ({"inflow_wave": ((0.01, -1.0),)}, "inflow_wave"),
+                     ({"inflow_wave": ((0.06, 1.0), (0.06, 2.0))}, "inflow_wave")):
         with pytest.raises(ParameterError, match=name):
             TwoPhaseSettings(**kw)
     # the inflow splits at z = 1 into the grains' and the light fluid's facets: a row must be there
@@ -459,7 +462,9 @@ def test_front_two_ranks_equal_serial(tmp_path):
                                         (["--slip-zone", "0.5"], "slip_zone"),
                                         (["--cls-eps", "-1"], "cls_eps"),
                                         (["--slip-ramp", "--slip-friction", "0.76"], "slip_friction"),
-                                        (["--slip-ramp", "--slip-zone", "0"], "slip_zone")])
+                                        (["--slip-ramp", "--slip-zone", "0"], "slip_zone"),
+                                        (["--inflow-wave", "0.5:1"], "inflow_wave"),
+                                        (["--inflow-wave", "0.01"], "inflow_wave")])
 def test_validation_script_rejects_bad_settings_in_one_line(args, name, tmp_path):
     script = os.path.join(REPO, "validation", "front_twophase.py")
     p = subprocess.run([sys.executable, script, *args, "--out", str(tmp_path)], env=ENV,
@@ -1300,6 +1305,46 @@ def test_twophase_outputs_two_ranks_equal_serial(tmp_path):
     for k in ("velocity", "velocity_front", "psi", "phi"):
         va, vb = (np.asarray(g.point_data[k])[o] for g, o in zip((ga, gb), order))
         assert np.abs(va - vb).max() <= 1e-8 * np.abs(va).max(), k
+
+
+def test_forced_inflow_brings_the_modulated_flux():
+    # `inflow_wave`: the inflow's lab-frame velocity times 1 + a sin(ω t), ψ's inflow (z < 1)
+    # kept. In the front's frame the steady inflow's net grain flux is ū - c = 0; the forced one
+    # brings a sin(ω t) ū more, step by step at the new time level (the implicit BC). The grains
+    # the two runs took in by the inflow differ by Σ dt a sin(ω t_n+1) ū: measured 1.2e-3 below
+    # it, the light fluid's outflow above z = 1 carrying ψ's tail (ψ = 0.12 at z = 1.125 there),
+    # which the forced surface changes (0.8% of the instantaneous difference at t = 0.34; the
+    # grains' facets alone give it to 1e-3, ψ̂ < 1 in their outflowing rows 1.2e-4)
+    a, w = 0.05, 6.0
+    tp0, _, _ = _front(0.0, t_end=0.3, slip_zone=0.125, slip_friction=0.0, interface="conservative")
+    tp1, _, _ = _front(0.0, t_end=0.3, slip_zone=0.125, slip_friction=0.0, interface="conservative",
+                       inflow_wave=((a, w),))
+    assert tp1.inflow_factor(0.25) == pytest.approx(1.0 + a * math.sin(w * 0.25), abs=1e-15)
+    # the steps of both runs (the same dt sequence: _front's)
+    dt, t, expect = 0.005, 0.0, 0.0
+    n = 0
+    while t < 0.3:
+        n += 1
+        dt = min(1.2 * dt, 0.05) if n > 1 else dt
+        t += dt
+        expect += dt * a * math.sin(w * t) * tp1.c
+    assert expect > 2e-3                      # the forcing's volume is not small
+    gained = tp0.V_out["in"] - tp1.V_out["in"]        # V_out: what left
+    assert gained == pytest.approx(expect, rel=2e-3)
+    # the mass error takes the forcing's volume off (the residual: that 1.2e-3 of it)
+    assert abs(tp1.V_forced - expect) < 1e-4 * expect
+    assert abs(tp1.mass_error() - tp0.mass_error()) < 3e-3 * expect / tp1.volume0
+    # the other boundaries did not see it (the top's loss equal to 1e-4)
+    assert tp1.V_out["top"] == pytest.approx(tp0.V_out["top"], rel=1e-3)
+    # the Dirichlet data at the end: the Bagnold flux times the factor, minus c
+    ds_in = tp1.ds(tp1.tags["in_grain"])
+    import ufl
+    from dolfinx import fem
+    from continuum.fem import compat
+    q = [tp.comm.allreduce(fem.assemble_scalar(compat.form((tp._uin[0] + tp.c) * ds_in)))
+         for tp in (tp0, tp1)]
+    assert q[1] / q[0] == pytest.approx(tp1.inflow_factor(tp1.t), rel=1e-12)
+    assert q[0] == pytest.approx(tp0.c, rel=1e-3)
 
 
 def test_conservative_column_budget_closes_and_its_flux_is_the_column_mean():

@@ -102,6 +102,9 @@ from continuum.physics.twophase import (cls_profile, contact_points, distance_to
 from continuum.physics.twophase import heaviside as heaviside_np
 
 
+# the largest inflow forcing amplitude (`TwoPhaseSettings.inflow_wave`): the check is linear
+INFLOW_WAVE_MAX = 0.1
+
 # the default height: with `TwoPhaseSettings.top_growth` the rows above it are graded, those
 # below are the default mesh's (the stored runs')
 TOP_GRADED_FROM = 1.5
@@ -201,6 +204,11 @@ class TwoPhaseSettings:
                                  # (ρ sqrt(g h∞³) units; D the air escape's divergence): Taylor-Hood
                                  # keeps ∇·u = 0 only weakly, and in the cells the interface
                                  # crosses, where η jumps by 1e3, ∇·u is O(1) pointwise
+    inflow_wave: tuple = ()      # ((a, ω), ...): the inflow's lab-frame velocity times
+                                 # 1 + Σ a sin(ω t) (ψ's inflow, the depth, kept): a flux forcing
+                                 # at the frequencies ω (sqrt(g h∞)/h∞) whose spatial response
+                                 # is checked against `layer_stability.spatial_k`
+                                 # (validation/forced_waves.py); (): the steady inflow
 
     def __post_init__(self):
         for name in ("length_up", "length_down", "height", "dx_front", "dx_max", "refine_up",
@@ -267,6 +275,15 @@ class TwoPhaseSettings:
         if self.interface == "conservative" and self.reinit_keep_contact > 0:
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact,
                                  "0 with the conservative interface (ψ is never re-initialised)")
+        for pair in self.inflow_wave:
+            a, w = (float(v) for v in pair)
+            if not 0.0 < a <= INFLOW_WAVE_MAX:
+                raise ParameterError("inflow_wave", f"{a:g}:{w:g}", f"amplitudes in (0, {INFLOW_WAVE_MAX:g}]")
+            if not (w > 0 and math.isfinite(w)):
+                raise ParameterError("inflow_wave", f"{a:g}:{w:g}", "frequencies in (0, inf) sqrt(g h_inf)/h_inf")
+        if sum(float(p[0]) for p in self.inflow_wave) > INFLOW_WAVE_MAX:
+            raise ParameterError("inflow_wave", ",".join(f"{float(a):g}:{float(w):g}" for a, w in self.inflow_wave),
+                                 f"amplitudes summing to (0, {INFLOW_WAVE_MAX:g}] (a linear forcing)")
         for name, lo in (("nz", 2), ("reinit_every", 1), ("quadrature_degree", 1), ("bed_refine", 1),
                          ("cls_steps", 0)):
             v = getattr(self, name)
@@ -300,6 +317,7 @@ class TwoPhaseFront:
                  layer: bool = False):
         self.case, self.s, self.comm = case, settings or TwoPhaseSettings(), comm
         self.layer = layer
+        self.V_forced = 0.0       # the forced inflow's grains (`mass_error`)
         # the front's inflow value is sharp (the layer's ends, lab frame, are one boundary over
         # the whole height: the profile there)
         s = self.s
@@ -456,6 +474,12 @@ class TwoPhaseFront:
         dofs = compat.locate_dofs_topological((W.sub(0), V0), fdim, self.facets["in_grain"])
         if not self.layer:
             bcs.append(fem.dirichletbc(uin, dofs, W.sub(0)))
+        # the lab-frame inflow velocity, which `set_inflow` scales (s.inflow_wave)
+        self._uin, self._uin_lab = uin, uin.x.array.copy() + np.tile([c, 0.0], len(uin.x.array) // 2)
+        # the steady data's lab-frame grain flux through the inflow (≈ ū: the Q2 profile's)
+        lab = ufl.as_vector([uin[0] + c, uin[1]])
+        self.q_inflow = self.comm.allreduce(fem.assemble_scalar(compat.form(
+            -ufl.dot(lab, ufl.FacetNormal(msh)) * self.ds(self.tags["in_grain"]))), op=MPI.SUM) if not self.layer else 0.0
         self.bcs = bcs
 
         U, V = self.U, ufl.TestFunction(W)
@@ -974,8 +998,9 @@ class TwoPhaseFront:
         the inflow's net grain flux is zero (the Bagnold profile minus c = ū) and no other
         boundary may carry grains, so the volume in Ω is constant; ``volume_defect`` is the
         transport's closure against its own boundary fluxes, which a loss through the top
-        does not change (collective)."""
-        return self.volume() / self.volume0 - 1.0
+        does not change (collective). A forced inflow (`TwoPhaseSettings.inflow_wave`) brings
+        V_forced = Σ dt (f(t_n+1) - 1) q_in, q_in the Bagnold data's flux, which is taken off."""
+        return (self.volume() - self.V_forced) / self.volume0 - 1.0
 
     def restart_volume_count(self) -> None:
         """The mass error and the boundaries' outflow count from here (a new run from another
@@ -983,6 +1008,7 @@ class TwoPhaseFront:
         self.volume0 = self.volume()
         self.V_out, self.V_out_since = {}, self.t
         self.mist_returned = self.droplets_returned = 0.0
+        self.V_forced = 0.0
 
     def boundary_flux(self) -> float:
         """Grain volume leaving Ω per unit time, ∫ H(φ) u·n ds."""
@@ -1022,10 +1048,26 @@ class TwoPhaseFront:
             return
         self._solve_into(self.ls_A, self.ls_b, self.ls_a, self.ls_L, self.ls_ksp, self.phi)
 
+    def inflow_factor(self, t: float) -> float:
+        """1 + Σ a sin(ω t) of `TwoPhaseSettings.inflow_wave`: the inflow's lab-frame velocity
+        (and flux) at time t relative to the Bagnold flow's."""
+        return 1.0 + sum(float(a) * math.sin(float(w) * t) for a, w in self.s.inflow_wave)
+
+    def set_inflow(self, t: float) -> None:
+        """The inflow's Dirichlet values at time t: the lab-frame Bagnold velocity times
+        `inflow_factor(t)`, minus c (a no-op for the steady inflow)."""
+        if not self.s.inflow_wave or self.layer:
+            return
+        u = self._uin.x.array
+        u[:] = self.inflow_factor(t) * self._uin_lab
+        u[0::2] -= self.c
+        self._uin.x.scatter_forward()
+
     def step(self, dt, dt_prev=None, scheme="bdf2"):
         """One step: flow with φ^n, then φ with u^{n+1}; returns the Newton report. On a
         failed Newton solve the state is restored (u^n, φ^n) before `SolveError` propagates,
         so that the caller can retry with a smaller step (`solver.solve_with_halving`)."""
+        self.set_inflow(self.t + dt)     # the inflow at the new time level (implicit steps)
         self.k.set_step(dt, dt_prev, scheme)
         self.U.x.array[:] = self.U_n.x.array
         try:
@@ -1183,6 +1225,8 @@ class TwoPhaseFront:
         self.U_nm1.x.array[:] = self.U_n.x.array
         self.U_n.x.array[:] = self.U.x.array
         self.t += dt
+        if self.s.inflow_wave and not self.layer:
+            self.V_forced += dt * (self.inflow_factor(self.t) - 1.0) * self.q_inflow
         self.V_target -= self._pending_flux
         rate = self.interface_speed(dt)
         if self.conservative:     # nothing to correct: the defect is the scheme's, measured
@@ -1360,7 +1404,8 @@ class TwoPhaseFront:
                     "front": {**{k: getattr(self, k) for k in self._SCALARS},
                               "V_out": self.V_out, "V_out_since": self.V_out_since,
                               "mist_returned": self.mist_returned,
-                              "droplets_returned": self.droplets_returned}, **meta}
+                              "droplets_returned": self.droplets_returned,
+                              "V_forced": self.V_forced}, **meta}
             with open(d / "checkpoint.tmp.json", "w") as fh:
                 json.dump(full, fh, default=float)
             os.replace(d / "checkpoint.tmp.json", d / "checkpoint.json")
@@ -1421,6 +1466,7 @@ class TwoPhaseFront:
         self.V_out_since = float(meta["front"].get("V_out_since", self.t))
         self.mist_returned = float(meta["front"].get("mist_returned", 0.0))
         self.droplets_returned = float(meta["front"].get("droplets_returned", 0.0))
+        self.V_forced = float(meta["front"].get("V_forced", 0.0))
         if remap:
             # the old mesh's tracked volume is not this mesh's integral of the same state
             v_old = self.V_target

@@ -149,6 +149,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--mist-reach", type=float, default=None,
                     help="with --mist-return: the mist goes back to the interface within this distance "
                          "along xi of where it was (h_inf; default: the whole interface, uniformly)")
+    ap.add_argument("--inflow-wave", default="", metavar="A:OMEGA[,A:OMEGA...]",
+                    help="force the inflow: its lab-frame velocity times 1 + sum A sin(OMEGA t) (t in "
+                         "h_inf/sqrt(g h_inf)), the depth kept (validation/forced_waves.py); default: steady")
     ap.add_argument("--cls-bed", type=float, default=0.0,
                     help="the compression fades out below this height (h_inf)")
     ap.add_argument("--reinit-every", type=int, default=5)
@@ -657,7 +660,8 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "bed_refine", "bed_growth", "refine_window", "dx_window", "reinit_every",
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
                "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
-               "cls_band", "mist_return", "mist_droplets", "mist_reach", "height", "top_growth", *PHYSICS)
+               "cls_band", "mist_return", "mist_droplets", "mist_reach", "height", "top_growth", "inflow_wave",
+               *PHYSICS)
 # the columns of transient_stress.csv after t and ξ: `TwoPhaseFront.stress_columns` at each
 # snapshot, with the time term T (units ρ_b g h∞²; I_bed dimensionless), for case 3's balance on
 # the time-mean front (`average_front`)
@@ -668,7 +672,7 @@ OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, 
                 "inflow_psi": "tanh", "pressure": "continuous", "grad_div": 0.0,
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, "mist_return": False,
                 "height": 1.5, "top_growth": None, "mist_droplets": False, "mist_reach": None,
-                **{k: None for k in PHYSICS}}
+                "inflow_wave": "", **{k: None for k in PHYSICS}}
 
 
 def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) -> dict:
@@ -818,7 +822,21 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             cls_eps=a.cls_eps, cls_eps_abs=a.cls_eps_abs,
                             inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                             cls_bed=a.cls_bed, cls_band=a.cls_band, mist_return=a.mist_return,
-                            mist_droplets=a.mist_droplets, mist_reach=a.mist_reach, height=a.height, top_growth=a.top_growth)
+                            mist_droplets=a.mist_droplets, mist_reach=a.mist_reach, height=a.height, top_growth=a.top_growth,
+                            inflow_wave=parse_inflow_wave(a.inflow_wave))
+
+
+def parse_inflow_wave(text: str) -> tuple:
+    """``"A:OMEGA,A:OMEGA"`` → ((A, OMEGA), ...) (TwoPhaseSettings checks the values)."""
+    from continuum.errors import ParameterError
+    pairs = []
+    for tok in (t.strip() for t in (text or "").split(",") if t.strip()):
+        try:
+            a, w = (float(v) for v in tok.split(":"))
+        except ValueError:
+            raise ParameterError("inflow_wave", tok, "comma-separated A:OMEGA pairs of numbers") from None
+        pairs.append((a, w))
+    return tuple(pairs)
 
 
 def explicit_args(argv=None) -> set:
