@@ -52,8 +52,14 @@ SIGNAL_OVER_NOISE = 30.0
 
 
 def parse_waves(text: str) -> list:
+    """The forcing's (A, ω) pairs, checked as the solver will (`TwoPhaseSettings`)."""
+    from continuum.fem.twophase import TwoPhaseSettings
     from continuum.fem.twophase_run import parse_inflow_wave
-    return [tuple(p) for p in parse_inflow_wave(text)]
+    waves = parse_inflow_wave(text)
+    if not waves:
+        raise ParameterError("waves", text, "one or more A:OMEGA pairs")
+    TwoPhaseSettings(inflow_wave=waves)
+    return [tuple(p) for p in waves]
 
 
 def run_argv(a) -> list:
