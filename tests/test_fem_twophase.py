@@ -1337,11 +1337,10 @@ def test_forced_inflow_brings_the_modulated_flux():
     # the other boundaries did not see it (the top's loss equal to 1e-4)
     assert tp1.V_out["top"] == pytest.approx(tp0.V_out["top"], rel=1e-3)
     # the Dirichlet data at the end: the Bagnold flux times the factor, minus c
-    ds_in = tp1.ds(tp1.tags["in_grain"])
-    import ufl
     from dolfinx import fem
     from continuum.fem import compat
-    q = [tp.comm.allreduce(fem.assemble_scalar(compat.form((tp._uin[0] + tp.c) * ds_in)))
+    # (each run's own measure: a form mixing two meshes fails in dolfinx 0.9)
+    q = [tp.comm.allreduce(fem.assemble_scalar(compat.form((tp._uin[0] + tp.c) * tp.ds(tp.tags["in_grain"]))))
          for tp in (tp0, tp1)]
     assert q[1] / q[0] == pytest.approx(tp1.inflow_factor(tp1.t), rel=1e-12)
     assert q[0] == pytest.approx(tp0.c, rel=1e-3)
