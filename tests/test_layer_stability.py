@@ -304,6 +304,29 @@ def test_short_waves_grow_without_convergence_where_ill_posed(theta_deg):
 
 # ---------------------------------------------------------------- errors
 
+def test_a_viscous_surface_band_barely_moves_k():
+    """The two-phase FEM's diffuse surface blends the light fluid's viscosity into the grains'
+    over the ψ profile. As an added viscosity ν in a band of 0.05 h∞ (collocation in z, q = 1,
+    N = 100): k at Fr 1, ω = 1 and 2 (the forced-wave check, FEM units) moves by < 0.2% in Re k
+    and < 4% in -Im k up to ν = 0.01 (the case files' η_air), and tends to `mu_i_base`'s as ν
+    → 0 (an independent collocation of the same problem: measured 5e-5 / 8e-4 at ν = 0.002)."""
+    sc = math.sqrt(math.cos(TH))
+    exact = ls.mu_i_base(R, TH, 1.0)
+    for w in (1.0, 2.0):
+        k0, _ = ls.spatial_k(exact, w / sc, 1.0)
+        prev = None
+        for nu in (0.002, 0.01):
+            k, _ = ls.spatial_k(ls.surface_viscosity_base(R, TH, 1.0, nu, 0.05), w / sc, 1.0, n=100,
+                                k_guess=k0)
+            assert abs(k.real / k0.real - 1) < 2e-3
+            assert abs(k.imag / k0.imag - 1) < 4e-2
+            if prev is None:
+                assert abs(k.real - k0.real) < 1e-3 and abs(k.imag - k0.imag) < 2e-3
+            else:
+                assert abs(k - k0) > abs(prev - k0)          # more band, farther
+            prev = k
+
+
 def test_bad_inputs_raise_parameter_error():
     with pytest.raises(ParameterError, match="froude"):
         ls.mu_i_base(R, TH, -1.0)

@@ -98,11 +98,29 @@ def theory(froude: float, theta: float, rheology, c: float, omegas, n: int = 40)
     return out
 
 
-def demodulate(t, h, omegas):
-    """Least-squares fit of each column's h(t) (rows: times) to a line plus the harmonics:
-    (Z (columns × frequencies), residual rms per column)."""
+def combinations(omegas, span: float) -> tuple[list, list]:
+    """The quadratic interactions' frequencies |ω_i ± ω_j| that a window of length ``span`` tells
+    from the forcing's (2π/span apart from each of them, from 0 and from each other), and those
+    it cannot (confounded with a forcing frequency: that wave's fit then holds both)."""
+    res = 2.0 * math.pi / span
+    combos = sorted({abs(a + b) for a in omegas for b in omegas} | {abs(a - b) for a in omegas for b in omegas})
+    keep, confounded = [], []
+    for w in combos:
+        if w < res:
+            continue
+        if min(abs(w - f) for f in omegas) < res:      # e.g. 2 ω_1 = ω_3, or ω_3 - ω_1 = ω_1
+            confounded.append(w)
+        elif not keep or w - keep[-1] >= res:
+            keep.append(w)
+    return keep, confounded
+
+
+def demodulate(t, h, omegas, nuisance=()):
+    """Least-squares fit of each column's h(t) (rows: times) to a line plus the forcing's
+    harmonics and the ``nuisance`` frequencies (the quadratic interactions, fitted and dropped):
+    (Z (columns × forcing frequencies), residual rms per column)."""
     cols = [np.ones_like(t), t - t.mean()]
-    for w in omegas:
+    for w in list(omegas) + list(nuisance):
         cols += [np.cos(w * t), np.sin(w * t)]
     M = np.array(cols).T
     coef, *_ = np.linalg.lstsq(M, h, rcond=None)
@@ -155,20 +173,25 @@ def analyse(out: str, t_fit: float | None = None, xi_min: float | None = None) -
     lo = xi_in + INFLOW_SKIP if xi_min is None else xi_min
     hi = -TAIL_MARGIN
     # the window: after the slowest wave has crossed the fit's longest range, unless given
-    if t_fit is None:
-        cg = min(r["group_velocity_rel"] for r in th)
-        t_fit = float(times[0]) + (hi - xi_in) / cg
+    if t_fit is None:       # the run's second half (the response must have crossed the range)
+        t_fit = 0.5 * float(times[0] + times[-1])
     tt = times[times >= t_fit - 1e-9]
     if len(tt) < 4 * len(omegas) + 4:
         raise ParameterError("t_fit", t_fit, f"times leaving >= {4 * len(omegas) + 4} snapshots "
                              f"(the run's last is {times[-1]:g})")
     H = np.array([d[np.isclose(d[:, 0], t), 2] for t in tt])      # times × columns
-    Z, noise = demodulate(tt, H, omegas)
+    nuis, confounded = combinations(omegas, float(tt[-1] - tt[0]))
+    Z, noise = demodulate(tt, H, omegas, nuis)
     res = {"run": out, "froude": case.froude_number, "c": c, "t_fit": [float(tt[0]), float(tt[-1])],
-           "snapshots": int(len(tt)), "xi_inflow": xi_in, "waves": []}
+           "snapshots": int(len(tt)), "xi_inflow": xi_in, "nuisance_frequencies": nuis,
+           "confounded_frequencies": confounded, "waves": []}
     for j, (a, w) in enumerate(waves):
-        f = fit_k(xi_all, Z[:, j], noise, lo, hi)
         kt = th[j]["k"]
+        try:
+            f = fit_k(xi_all, Z[:, j], noise, lo, hi)
+        except ParameterError as e:     # this wave not (yet) above the noise: said, not fitted
+            res["waves"].append({"amplitude": a, "omega": w, "theory": th[j], "error": str(e)})
+            continue
         f.update({"amplitude": a, "omega": w, "theory": th[j],
                   "dk_real_rel": (f["k"][0] - kt[0]) / kt[0],
                   "dk_imag_abs": f["k"][1] - kt[1]})
@@ -176,8 +199,10 @@ def analyse(out: str, t_fit: float | None = None, xi_min: float | None = None) -
     # the same fit on the window's halves: is the response periodic (arrived, steady)?
     half = len(tt) // 2
     for part, sl in (("first_half", slice(0, half)), ("second_half", slice(half, None))):
-        Zh, nh = demodulate(tt[sl], H[sl], omegas)
+        Zh, nh = demodulate(tt[sl], H[sl], omegas, combinations(omegas, float(tt[sl][-1] - tt[sl][0]))[0])
         for j in range(len(waves)):
+            if "error" in res["waves"][j]:
+                continue
             try:
                 res["waves"][j][part] = fit_k(xi_all, Zh[:, j], nh, lo, hi)["k"]
             except ParameterError as e:
@@ -203,6 +228,8 @@ def write(out: str, res: dict) -> None:
             f.write(",".join(f"{v:.8g}" for v in vals) + "\n")
     fig, ax = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
     for j, w in enumerate(res["waves"]):
+        if "error" in w:
+            continue
         za, zg = np.array(p["Z_abs"][j]), np.array(p["Z_arg"][j])
         ln, = ax[0].semilogy(xi, za, label=f"ω = {w['omega']:g}: k = {w['k'][0]:.3f} {w['k'][1]:+.3f}i "
                                             f"(theory {w['theory']['k'][0]:.3f} {w['theory']['k'][1]:+.3f}i)")
@@ -257,6 +284,9 @@ def main(argv=None) -> int:
             res = analyse(out, a.t_fit, a.xi_min)
             write(out, res)
             for w in res["waves"]:
+                if "error" in w:
+                    print(f"omega {w['omega']:g}: not fitted ({w['error']})")
+                    continue
                 print(f"omega {w['omega']:g}: k = {w['k'][0]:.4f} {w['k'][1]:+.4f}i over xi "
                       f"{w['xi_range'][0]:.1f}..{w['xi_range'][1]:.1f}; theory {w['theory']['k'][0]:.4f} "
                       f"{w['theory']['k'][1]:+.4f}i; halves {w['first_half']} / {w['second_half']}")

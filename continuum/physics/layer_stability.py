@@ -124,6 +124,32 @@ def mu_i_base(rheology: Rheology, theta: float, froude: float) -> BaseFlow:
                     0.4 * a, a)
 
 
+def surface_viscosity_base(rheology: Rheology, theta: float, froude: float, nu: float,
+                           width: float) -> BaseFlow:
+    """`mu_i_base` with an added Newtonian viscosity ν (1 - tanh((1 - z)/width))/2 in both
+    perturbation viscosities (η_t and η_0), the base flow kept: how much a viscous band at the
+    surface moves k, as the two-phase FEM's diffuse interface has (its light fluid's viscosity
+    blended over the ψ profile). The fields are no longer polynomial in sqrt(1 - z), so the
+    collocation is in z (q = 1) and needs ~100 nodes; ν → 0 tends to `mu_i_base`'s result
+    (tested), which it cannot reach at ν = 0 (the sqrt(1 - z) surface layer is unresolved in z)."""
+    require_positive("nu", nu)
+    require_positive("width", width)
+    fr = require_positive("froude", froude)
+    t = math.tan(theta)
+    m = friction_m(rheology, theta)
+    a = 2.5 * fr
+    arr = lambda x: np.asarray(x, dtype=float)  # noqa: E731
+    band = lambda x: nu * 0.5 * (1.0 - np.tanh(arr(x) / width))  # noqa: E731   (x = 1 - z)
+    eta_t = lambda x: (m / a) * np.sqrt(arr(x)) + band(x)  # noqa: E731
+    return BaseFlow("mu_i_band", t, 1,
+                    lambda x: (2.0 / 3.0) * a * (1.0 - arr(x) ** 1.5),
+                    lambda x: a * np.sqrt(arr(x)),
+                    eta_t, eta_t,                       # α = η_t J, J = 1 for q = 1
+                    lambda x: np.full_like(arr(x), t - 0.5 * m),
+                    lambda x: (t / a) * np.sqrt(arr(x)) + band(x),
+                    0.4 * a, a)
+
+
 def chebyshev(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Lobatto nodes ζ_j = (1 + cos(π j/n))/2 on [0, 1] (ζ_0 = 1 the bed, ζ_n = 0 the
     surface) and the differentiation matrix d/dζ (Trefethen, Spectral Methods in MATLAB)."""
