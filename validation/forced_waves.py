@@ -19,8 +19,9 @@ arg Z_j = Re k ξ + const by least squares. The theory's units are g cos θ = 1 
 ω' = ω/sqrt(cos θ), V = c/sqrt(cos θ) = Fr; lengths are h∞ in both.
 
     python validation/forced_waves.py [--from validation/checkpoints/fr1_reach]
-        [--case validation/cases/front_fr1_twophase.toml] [--waves 0.01:1,0.01:1.5,0.01:2]
-        [--duration 62] [--every 0.5] [--out results/forced_waves]
+        [--case validation/cases/front_fr1_twophase.toml] [--waves 0.003:1.2,0.003:2,0.003:2.7]
+        [--duration 55] [--every 0.5] [--driver-args "--remap --dx-max 0.25 ..."]
+        [--out results/forced_waves]
     python validation/forced_waves.py --analyse DIR [--t-fit T0] [--xi-min XI]
 
 writes under --out (or DIR): the run (`continuum.fem.twophase_run`'s files), forced_waves.png
@@ -78,8 +79,9 @@ def run_argv(a) -> list:
     t_end = t0 + a.duration
     n = int(math.floor(a.duration / a.every + 1e-9))
     snaps = ",".join(f"{t0 + a.every * (i + 1):.6g}" for i in range(n))
+    import shlex
     return argv + ["--start-from", a.from_dir, "--inflow-wave", a.waves, "--t-end", f"{t_end:.6g}",
-                   "--snap", snaps, "--no-pictures"]
+                   "--snap", snaps, "--no-pictures", *shlex.split(a.driver_args)]
 
 
 def theory(froude: float, theta: float, rheology, c: float, omegas, n: int = 40) -> list:
@@ -257,10 +259,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--from", dest="from_dir", default=os.path.join(REPO, "validation", "checkpoints", "fr1_reach"))
     ap.add_argument("--case", default=os.path.join(REPO, "validation", "cases", "front_fr1_twophase.toml"))
-    ap.add_argument("--waves", default="0.01:1,0.01:1.5,0.01:2")
-    ap.add_argument("--duration", type=float, default=62.0)
+    ap.add_argument("--waves", default="0.003:1.2,0.003:2,0.003:2.7")
+    ap.add_argument("--duration", type=float, default=55.0)
     ap.add_argument("--every", type=float, default=0.5)
     ap.add_argument("--out", default="results/forced_waves")
+    ap.add_argument("--driver-args", default="",
+                    help="more flags of the driver, e.g. \"--remap --length-up 50 --dx-max 0.25\" (a finer mesh)")
     ap.add_argument("--analyse", metavar="DIR")
     ap.add_argument("--t-fit", type=float, default=None)
     ap.add_argument("--xi-min", type=float, default=None)
