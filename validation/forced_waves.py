@@ -131,20 +131,20 @@ def demodulate(t, h, omegas, nuisance=()):
     return Z, np.sqrt(np.mean(res ** 2, axis=0))
 
 
-def fit_k(xi, Z, noise, xi_min, xi_max):
+def fit_k(xi, Z, noise, xi_min, xi_max, snr: float = SIGNAL_OVER_NOISE):
     """Re k and -Im k... as k = dargZ/dξ + i (-dln|Z|/dξ) by least squares over [xi_min, ξ_end],
     ξ_end the first column past xi_min where |Z| < SIGNAL_OVER_NOISE × noise, or xi_max."""
     sel = xi >= xi_min
     idx = np.nonzero(sel)[0]
     end = xi_max
     for i in idx:
-        if xi[i] > xi_max or abs(Z[i]) < SIGNAL_OVER_NOISE * noise[i]:
+        if xi[i] > xi_max or abs(Z[i]) < snr * noise[i]:
             end = min(xi_max, xi[i])
             break
     m = (xi >= xi_min) & (xi < end)
     if m.sum() < 8:
         raise ParameterError("xi range", f"{xi_min:g}..{end:g}", "at least 8 columns with the signal "
-                             f"above {SIGNAL_OVER_NOISE:g} times the noise")
+                             f"above {snr:g} times the noise")
     x = xi[m]
     ph = np.unwrap(np.angle(Z[m]))
     la = np.log(np.abs(Z[m]))
@@ -155,7 +155,8 @@ def fit_k(xi, Z, noise, xi_min, xi_max):
             "rms_logamp_residual": float(np.std(la - np.polyval(pi, x)))}
 
 
-def analyse(out: str, t_fit: float | None = None, xi_min: float | None = None) -> dict:
+def analyse(out: str, t_fit: float | None = None, xi_min: float | None = None,
+            snr: float = SIGNAL_OVER_NOISE) -> dict:
     """The fit of a forced run in ``out``, from its checkpoint (the snapshots' h(ξ) so far: a
     run may be analysed while it goes on)."""
     from continuum.fem.twophase_run import args_of_checkpoint, make_case, parse_inflow_wave
@@ -184,13 +185,13 @@ def analyse(out: str, t_fit: float | None = None, xi_min: float | None = None) -
     H = np.array([d[np.isclose(d[:, 0], t), 2] for t in tt])      # times × columns
     nuis, confounded = combinations(omegas, float(tt[-1] - tt[0]))
     Z, noise = demodulate(tt, H, omegas, nuis)
-    res = {"run": out, "froude": case.froude_number, "c": c, "t_fit": [float(tt[0]), float(tt[-1])],
+    res = {"run": out, "froude": case.froude_number, "c": c, "t_fit": [float(tt[0]), float(tt[-1])], "snr": snr,
            "snapshots": int(len(tt)), "xi_inflow": xi_in, "nuisance_frequencies": nuis,
            "confounded_frequencies": confounded, "waves": []}
     for j, (a, w) in enumerate(waves):
         kt = th[j]["k"]
         try:
-            f = fit_k(xi_all, Z[:, j], noise, lo, hi)
+            f = fit_k(xi_all, Z[:, j], noise, lo, hi, snr)
         except ParameterError as e:     # this wave not (yet) above the noise: said, not fitted
             res["waves"].append({"amplitude": a, "omega": w, "theory": th[j], "error": str(e)})
             continue
@@ -206,7 +207,7 @@ def analyse(out: str, t_fit: float | None = None, xi_min: float | None = None) -
             if "error" in res["waves"][j]:
                 continue
             try:
-                res["waves"][j][part] = fit_k(xi_all, Zh[:, j], nh, lo, hi)["k"]
+                res["waves"][j][part] = fit_k(xi_all, Zh[:, j], nh, lo, hi, snr)["k"]
             except ParameterError as e:
                 res["waves"][j][part] = str(e)
     res["profile"] = {"xi": xi_all.tolist(), "Z_abs": np.abs(Z).T.tolist(),
@@ -268,6 +269,8 @@ def main(argv=None) -> int:
     ap.add_argument("--analyse", metavar="DIR")
     ap.add_argument("--t-fit", type=float, default=None)
     ap.add_argument("--xi-min", type=float, default=None)
+    ap.add_argument("--snr", type=float, default=SIGNAL_OVER_NOISE,
+                    help="a column is fitted while |Z| exceeds this many times the fit's residual")
     a = ap.parse_args(argv)
     try:
         if not a.analyse:
@@ -285,7 +288,7 @@ def main(argv=None) -> int:
             out = a.analyse
         from mpi4py import MPI
         if MPI.COMM_WORLD.rank == 0:
-            res = analyse(out, a.t_fit, a.xi_min)
+            res = analyse(out, a.t_fit, a.xi_min, a.snr)
             write(out, res)
             for w in res["waves"]:
                 if "error" in w:
