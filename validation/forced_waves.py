@@ -14,7 +14,8 @@ Analysis: at every column, a least-squares fit over the time window of
 
     h(ξ, t) = b0 + b1 t + Σ_j (A_j cos ω_j t + B_j sin ω_j t),      Z_j(ξ) = A_j + i B_j,
 
-then, over the ξ range where |Z_j| stands above the fit's residual, ln|Z_j| = -Im k ξ + const and
+with the quadratic interactions' frequencies |ω_i ± ω_j| fitted too and dropped (`combinations`),
+then, over the ξ range where |Z_j| stands above `--snr` times the fit's residual, ln|Z_j| = -Im k ξ + const and
 arg Z_j = Re k ξ + const by least squares. The theory's units are g cos θ = 1 (`longwave`):
 ω' = ω/sqrt(cos θ), V = c/sqrt(cos θ) = Fr; lengths are h∞ in both.
 
@@ -22,11 +23,11 @@ arg Z_j = Re k ξ + const by least squares. The theory's units are g cos θ = 1 
         [--case validation/cases/front_fr1_twophase.toml] [--waves 0.003:1.2,0.003:2,0.003:2.7]
         [--duration 55] [--every 0.5] [--driver-args "--remap --dx-max 0.25 ..."]
         [--out results/forced_waves]
-    python validation/forced_waves.py --analyse DIR [--t-fit T0] [--xi-min XI]
+    python validation/forced_waves.py --analyse DIR [--t-fit T0] [--xi-min XI] [--snr 30]
 
 writes under --out (or DIR): the run (`continuum.fem.twophase_run`'s files), forced_waves.png
-(|Z_j| and arg Z_j along ξ with the theory's slopes), forced_waves.csv and summary.json (each
-frequency's fitted and theoretical k, their differences, the fit's ranges).
+(|Z_j| and arg Z_j along ξ with the theory's slopes), forced_waves.csv and forced_waves.json
+(each frequency's fitted and theoretical k, their differences, the fit's ranges and halves).
 """
 from __future__ import annotations
 
@@ -34,6 +35,7 @@ import argparse
 import json
 import math
 import os
+import shlex
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
@@ -79,24 +81,20 @@ def run_argv(a) -> list:
     t_end = t0 + a.duration
     n = int(math.floor(a.duration / a.every + 1e-9))
     snaps = ",".join(f"{t0 + a.every * (i + 1):.6g}" for i in range(n))
-    import shlex
     return argv + ["--start-from", a.from_dir, "--inflow-wave", a.waves, "--t-end", f"{t_end:.6g}",
                    "--snap", snaps, "--no-pictures", *shlex.split(a.driver_args)]
 
 
 def theory(froude: float, theta: float, rheology, c: float, omegas, n: int = 40) -> list:
-    """k(ω) of the uniform Bagnold layer in the front's frame, with the group velocity relative
-    to it (both in the FEM's units, sqrt(g h∞))."""
+    """k(ω) of the uniform Bagnold layer in the front's frame and its temporal σ (lab frame, the
+    FEM's units sqrt(g h∞)/h∞)."""
     from continuum.physics import layer_stability as L
     sc = math.sqrt(math.cos(theta))
     base = L.mu_i_base(rheology, theta, froude)
     out = []
     for w in omegas:
         k, sigma = L.spatial_k(base, w / sc, c / sc, n=n)
-        dw = 1e-4
-        k2, _ = L.spatial_k(base, (w + dw) / sc, c / sc, n=n, k_guess=k)
-        out.append({"omega": w, "k": [k.real, k.imag], "sigma_lab": [sigma.real * sc, sigma.imag * sc],
-                    "group_velocity_rel": dw / (k2.real - k.real)})
+        out.append({"omega": w, "k": [k.real, k.imag], "sigma_lab": [sigma.real * sc, sigma.imag * sc]})
     return out
 
 
@@ -132,8 +130,8 @@ def demodulate(t, h, omegas, nuisance=()):
 
 
 def fit_k(xi, Z, noise, xi_min, xi_max, snr: float = SIGNAL_OVER_NOISE):
-    """Re k and -Im k... as k = dargZ/dξ + i (-dln|Z|/dξ) by least squares over [xi_min, ξ_end],
-    ξ_end the first column past xi_min where |Z| < SIGNAL_OVER_NOISE × noise, or xi_max."""
+    """k = d arg Z/dξ - i d ln|Z|/dξ by least squares over [xi_min, ξ_end), ξ_end the first
+    column past xi_min where |Z| < snr × noise, or xi_max."""
     sel = xi >= xi_min
     idx = np.nonzero(sel)[0]
     end = xi_max
@@ -175,7 +173,6 @@ def analyse(out: str, t_fit: float | None = None, xi_min: float | None = None,
     xi_in = float(xi_all.min())
     lo = xi_in + INFLOW_SKIP if xi_min is None else xi_min
     hi = -TAIL_MARGIN
-    # the window: after the slowest wave has crossed the fit's longest range, unless given
     if t_fit is None:       # the run's second half (the response must have crossed the range)
         t_fit = 0.5 * float(times[0] + times[-1])
     tt = times[times >= t_fit - 1e-9]

@@ -476,10 +476,13 @@ class TwoPhaseFront:
             bcs.append(fem.dirichletbc(uin, dofs, W.sub(0)))
         # the lab-frame inflow velocity, which `set_inflow` scales (s.inflow_wave)
         self._uin, self._uin_lab = uin, uin.x.array.copy() + np.tile([c, 0.0], len(uin.x.array) // 2)
-        # the steady data's lab-frame grain flux through the inflow (≈ ū: the Q2 profile's)
-        lab = ufl.as_vector([uin[0] + c, uin[1]])
-        self.q_inflow = self.comm.allreduce(fem.assemble_scalar(compat.form(
-            -ufl.dot(lab, ufl.FacetNormal(msh)) * self.ds(self.tags["in_grain"]))), op=MPI.SUM) if not self.layer else 0.0
+        # the steady data's lab-frame grain flux through the inflow (≈ ū: the Q2 profile's; a
+        # forced run's `mass_error` needs it, the others compile nothing for it)
+        self.q_inflow = 0.0
+        if s.inflow_wave and not self.layer:
+            lab = ufl.as_vector([uin[0] + c, uin[1]])
+            self.q_inflow = self.comm.allreduce(fem.assemble_scalar(compat.form(
+                -ufl.dot(lab, ufl.FacetNormal(msh)) * self.ds(self.tags["in_grain"]))), op=MPI.SUM)
         self.bcs = bcs
 
         U, V = self.U, ufl.TestFunction(W)
