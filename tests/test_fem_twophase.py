@@ -406,6 +406,26 @@ def test_conservative_interface_speed_is_the_contour_displacement_rate(nz, z0, r
     assert tp._contour_speed(dt) == pytest.approx(delta / dt, rel=rel)
 
 
+def test_initial_front_cut_to_a_dry_bed_below_initial_cut():
+    # the seed's α = 5/4 front at Fr 2 has a tail thinner than any cell (H = 0.02 at 20 h∞ past
+    # H = 1/2): initial_cut makes its tip a step of that height, the shape unchanged behind it
+    from types import SimpleNamespace
+    case = FrontCase(froude=2.0, eps_gamma=1e-2, delta_p=1e-3)
+    th = case.theory(1.25)
+    xs = np.linspace(-40.0, 30.0, 141)
+    cut = TwoPhaseSettings(initial_alpha=1.25, initial_cut=0.15)
+    obj = SimpleNamespace(xs=xs, theory0=th, s=cut)
+    xi = np.linspace(-30.0, 30.0, 1201)
+    h = TwoPhaseFront.initial_height(obj, xi)
+    H = np.asarray(th.H_of_X(xi * th.slope_excess + float(th.X(0.5))))
+    tip = xi[h > 1e-3].max()
+    assert tip == pytest.approx(xi[H >= 0.15].max(), abs=0.06)    # the table's 1/20 h∞
+    assert np.all(h[xi > tip + 0.06] == 0.0)
+    behind = (xi > -37.0 + 3.0) & (xi < tip - 0.1)                  # past the inflow's 3 h∞ ramp
+    assert np.max(np.abs(h[behind] - H[behind])) < 1e-4
+    assert float(TwoPhaseFront.initial_height(obj, np.array([0.0]))[0]) == pytest.approx(0.5, abs=1e-4)
+
+
 def test_conservative_interface_settings_are_checked():
     from continuum.errors import ParameterError
     for kw, name in (({"interface": "vof"}, "interface"), ({"cls_eps": 0.0}, "cls_eps"),
@@ -415,7 +435,9 @@ def test_conservative_interface_settings_are_checked():
                      ({"grad_div": -1.0}, "grad_div"), ({"grad_div": float("nan")}, "grad_div"),
                      ({"inflow_wave": ((0.2, 1.0),)}, "inflow_wave"),
                      ({"inflow_wave": ((0.01, -1.0),)}, "inflow_wave"),
-                     ({"inflow_wave": ((0.06, 1.0), (0.06, 2.0))}, "inflow_wave")):
+                     ({"inflow_wave": ((0.06, 1.0), (0.06, 2.0))}, "inflow_wave"),
+                     ({"initial_alpha": 0.9}, "initial_alpha"), ({"initial_cut": 0.5}, "initial_cut"),
+                     ({"initial_cut": -0.1}, "initial_cut")):
         with pytest.raises(ParameterError, match=name):
             TwoPhaseSettings(**kw)
     # the inflow splits at z = 1 into the grains' and the light fluid's facets: a row must be there
@@ -464,7 +486,8 @@ def test_front_two_ranks_equal_serial(tmp_path):
                                         (["--slip-ramp", "--slip-friction", "0.76"], "slip_friction"),
                                         (["--slip-ramp", "--slip-zone", "0"], "slip_zone"),
                                         (["--inflow-wave", "0.5:1"], "inflow_wave"),
-                                        (["--inflow-wave", "0.01"], "inflow_wave")])
+                                        (["--inflow-wave", "0.01"], "inflow_wave"),
+                                        (["--initial-cut", "0.7"], "initial_cut")])
 def test_validation_script_rejects_bad_settings_in_one_line(args, name, tmp_path):
     script = os.path.join(REPO, "validation", "front_twophase.py")
     p = subprocess.run([sys.executable, script, *args, "--out", str(tmp_path)], env=ENV,

@@ -166,6 +166,10 @@ class TwoPhaseSettings:
     volume_correction: bool = True   # shift φ at each re-initialisation to the grain volume
                                      # the boundary fluxes give (the defect is reported)
     initial_alpha: float = 1.0  # initial shape: the seed's front with this α (1: finite tip)
+    initial_cut: float = 0.0    # the initial front cut to a dry bed where H < this (a step of
+                                # that height at its tip): α > 1 fronts have an exponential
+                                # tail thinner than any cell, the settled dry-bed fronts a
+                                # raised toe (0: the whole shape, the tip where H = 1e-3)
     quadrature_degree: int = 4
     interface: str = "levelset"  # "conservative": the grain fraction ψ transported in
                                  # conservation form and sharpened by (C) (module docstring)
@@ -275,6 +279,10 @@ class TwoPhaseSettings:
         if self.interface == "conservative" and self.reinit_keep_contact > 0:
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact,
                                  "0 with the conservative interface (ψ is never re-initialised)")
+        if not (1.0 <= self.initial_alpha <= 2.0):
+            raise ParameterError("initial_alpha", self.initial_alpha, "[1, 2] (the seed's fronts)")
+        if not (0.0 <= self.initial_cut < 0.5):
+            raise ParameterError("initial_cut", self.initial_cut, "[0, 0.5) (H; the front is aligned at H = 1/2)")
         for pair in self.inflow_wave:
             a, w = (float(v) for v in pair)
             if not 0.0 < a <= INFLOW_WAVE_MAX:
@@ -851,7 +859,7 @@ class TwoPhaseFront:
     # ------------------------------------------------------------ state
     def initial_height(self, xi):
         """The seed's front (α = initial_alpha), H = 1/2 at ξ = 0, raised to exactly 1 over the
-        first 3 h∞ so that it meets the inflow."""
+        first 3 h∞ so that it meets the inflow, and cut to a dry bed where H < initial_cut."""
         if not hasattr(self, "_h0"):
             # tabulated once at 1/20 h∞ and interpolated monotonically (H_of_X inverts X(H)
             # point by point: 35 s on the Q2 nodes); measured within 3.6e-7 of H_of_X, and
@@ -861,6 +869,11 @@ class TwoPhaseFront:
             X05 = float(th.X(0.5))
             grid = np.linspace(self.xs[0], self.xs[-1], int(20 * (self.xs[-1] - self.xs[0])) + 1)
             H = np.asarray(th.H_of_X(grid * th.slope_excess + X05))
+            if self.s.initial_cut > 0:
+                # dry from the first point below the cut on (the tail does not come back)
+                below = np.nonzero((H < self.s.initial_cut) & (grid > 0))[0]
+                if below.size:
+                    H[below[0]:] = 0.0
             r = np.clip((grid - self.xs[0]) / 3.0, 0.0, 1.0)
             self._h0 = PchipInterpolator(grid, 1.0 - (1.0 - H) * r * r * (3.0 - 2.0 * r))
         return self._h0(np.asarray(xi, dtype=float))

@@ -149,6 +149,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--mist-reach", type=float, default=None,
                     help="with --mist-return: the mist goes back to the interface within this distance "
                          "along xi of where it was (h_inf; default: the whole interface, uniformly)")
+    ap.add_argument("--initial-alpha", type=float, default=1.0,
+                    help="a run from scratch starts from the seed's front with this alpha (1: a finite tip)")
+    ap.add_argument("--initial-cut", type=float, default=0.0,
+                    help="the initial front cut to a dry bed where H is below this (0: the whole front; "
+                         "an alpha > 1 front has a tail thinner than a cell)")
     ap.add_argument("--inflow-wave", default="", metavar="A:OMEGA[,A:OMEGA...]",
                     help="force the inflow: its lab-frame velocity times 1 + sum A sin(OMEGA t) (t in "
                          "h_inf/sqrt(g h_inf)), the depth kept (validation/forced_waves.py); default: steady")
@@ -661,7 +666,7 @@ RESUME_KEYS = ("froude", "nz", "dx", "dt_max", "length_up", "length_down", "eta_
                "reinit_keep_contact", "volume_correction", "newton_rtol", "lag", "interface", "cls_eps",
                "cls_eps_abs", "inflow_psi", "pressure", "grad_div", "cls_steps", "cls_rate", "cls_bed",
                "cls_band", "mist_return", "mist_droplets", "mist_reach", "height", "top_growth", "inflow_wave",
-               *PHYSICS)
+               "initial_alpha", "initial_cut", *PHYSICS)
 # the columns of transient_stress.csv after t and ξ: `TwoPhaseFront.stress_columns` at each
 # snapshot, with the time term T (units ρ_b g h∞²; I_bed dimensionless), for case 3's balance on
 # the time-mean front (`average_front`)
@@ -672,7 +677,8 @@ OLD_DEFAULTS = {"bed_growth": None, "refine_window": None, "dx_window": 0.0625, 
                 "inflow_psi": "tanh", "pressure": "continuous", "grad_div": 0.0,
                 "cls_steps": 1, "cls_rate": 1.0, "cls_bed": 0.0, "cls_band": 0.5, "mist_return": False,
                 "height": 1.5, "top_growth": None, "mist_droplets": False, "mist_reach": None,
-                "inflow_wave": "", **{k: None for k in PHYSICS}}
+                "inflow_wave": "", "initial_alpha": 1.0, "initial_cut": 0.0,
+                **{k: None for k in PHYSICS}}
 
 
 def history_row(tp, n, dt, halvings, rep, rate, wall, t_end=None, start=None) -> dict:
@@ -823,7 +829,8 @@ def settings_from_args(a) -> TwoPhaseSettings:
                             inflow_psi=a.inflow_psi, pressure=a.pressure, grad_div=a.grad_div, cls_steps=a.cls_steps, cls_rate=a.cls_rate,
                             cls_bed=a.cls_bed, cls_band=a.cls_band, mist_return=a.mist_return,
                             mist_droplets=a.mist_droplets, mist_reach=a.mist_reach, height=a.height, top_growth=a.top_growth,
-                            inflow_wave=parse_inflow_wave(a.inflow_wave))
+                            inflow_wave=parse_inflow_wave(a.inflow_wave),
+                            initial_alpha=a.initial_alpha, initial_cut=a.initial_cut)
 
 
 def parse_inflow_wave(text: str) -> tuple:
