@@ -655,6 +655,61 @@ def test_validation_compare_means_of_two_runs(tmp_path):
         assert bad.returncode == 2 and msg in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
 
 
+def test_compare_means_reads_a_running_or_stored_checkpoint(tmp_path):
+    # the same two snapshots of a drifting tanh front, as transient_profiles.csv + history.csv
+    # (a stopped run) and as checkpoint.json's loop rows alone (a stored checkpoint, or a run
+    # still marching): the mean comparisons agree exactly; a stale csv (older than the
+    # checkpoint's rows) gives way to the checkpoint; --out takes the report, the stored
+    # directory is left as it was
+    from continuum.fem.twophase_run import compare_means, run_history, run_profiles
+    xi = np.arange(-20.0, 10.0, 0.125)
+    snaps = [(t, 0.5 * (1 - np.tanh(xi - 0.1 * (t - 40.0))) + 0.01 * np.sin(xi) * (xi < -3))
+             for t in (40.0, 50.0, 60.0)]
+    prof = [[t, float(x), float(h), 1.25] for t, H in snaps for x, h in zip(xi, H)]
+    hist = [{"t": t, "step": 10 * i, "xi_contact": 6.0 + 0.1 * (t - 40.0)}
+            for i, t in enumerate((40.0, 45.0, 50.0, 55.0, 60.0))]
+    csv, ck, stale = tmp_path / "csv", tmp_path / "ck", tmp_path / "stale"
+    for d in (csv, ck, stale):
+        d.mkdir()
+    with open(csv / "transient_profiles.csv", "w") as f:
+        f.write("t,xi,h,alpha\n" + "".join(",".join(repr(v) for v in r) + "\n" for r in prof))
+    with open(csv / "history.csv", "w") as f:
+        f.write("t,step,xi_contact\n" + "".join(f"{r['t']!r},{r['step']},{r['xi_contact']!r}\n" for r in hist))
+    (ck / "checkpoint.json").write_text(json.dumps({"loop": {"profiles": prof, "hist": hist}}))
+    # the stale directory: a csv of the first snapshot only, the checkpoint of all three
+    with open(stale / "transient_profiles.csv", "w") as f:
+        f.write("t,xi,h,alpha\n" + "".join(",".join(repr(v) for v in r) + "\n" for r in prof[:xi.size]))
+    (stale / "checkpoint.json").write_text(json.dumps({"loop": {"profiles": prof, "hist": hist}}))
+    for d in (ck, stale):
+        p = run_profiles(d, "--compare")
+        assert p.dtype.names == ("t", "xi", "h", "alpha") and p.size == 3 * xi.size
+        np.testing.assert_array_equal(p["h"], np.asarray(prof)[:, 2])
+        h = run_history(d)
+        np.testing.assert_array_equal(h["xi_contact"], [r["xi_contact"] for r in hist])
+    a = compare_means(csv, 45.0, csv, 40.0, 60.0, 50.0)
+    b = compare_means(ck, 45.0, stale, 40.0, 60.0, 50.0)
+    for k in ("shift", "H_gt_0.1", "toe", "body", "H_gt_0.5"):
+        assert a[k] == b[k], k
+    for k in ("t", "snapshots", "max_std_H", "length_0.2_0.8", "contact", "contact_motion"):
+        assert a["a"][k] == b["a"][k] and a["b"][k] == b["b"][k], k
+    # the windows 50-60 and 40-50 differ by the drift only (aligned): the contact point moved
+    # 0.1 per unit time, as the front did, so it reads at one place in the aligned frame
+    assert a["b"]["t"] == [40.0, 50.0] and a["a"]["contact_motion"]["rate"] == pytest.approx(0.1)
+    assert abs(a["a"]["contact_motion"]["rate_aligned"]) < 0.01
+    script = os.path.join(REPO, "validation", "front_twophase.py")
+    rep = tmp_path / "report"
+    p = subprocess.run([sys.executable, script, "--compare", str(ck), str(stale), "--mean", "45", "40",
+                        "--until", "60", "50", "--out", str(rep)], env=ENV, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert json.loads((rep / "mean_comparison.json").read_text())["body"] == a["body"]
+    assert sorted(os.listdir(ck)) == ["checkpoint.json"]
+    none = subprocess.run([sys.executable, script, "--compare", str(ck), str(tmp_path / "none"), "--mean",
+                           "45", "40"], env=ENV, capture_output=True, text=True, timeout=300)
+    assert none.returncode != 0 and "no transient_profiles.csv" in none.stderr
+    assert "checkpoint.json" in none.stderr and "Traceback" not in none.stderr
+
+
 def test_validation_average_of_a_run(tmp_path):
     # the seed's alpha = 5/4 front at Fr = 2 written as two snapshots with opposite waves: the
     # average is the front itself (RMS ~ 0 against alpha = 5/4, its length), the std the wave's

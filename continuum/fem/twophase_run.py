@@ -188,7 +188,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "interpolated, and the volume's bookkeeping restarts there")
     ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
                     help="max |ΔH| (where H > 0.1) and Δξ_tip between two runs' transient profiles "
-                         "at their common snapshot times; writes DIR_A/convergence.json")
+                         "at their common snapshot times; writes DIR_A/convergence.json (or --out's, if given). A run "
+                         "directory is read from its transient_profiles.csv or, where that is older or "
+                         "missing (a run still marching, a stored checkpoint), from checkpoint.json")
     ap.add_argument("--last", action="store_true",
                     help="with --compare: each run's last snapshot, whatever their times")
     ap.add_argument("--align", action="store_true",
@@ -196,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "settled front's position is set by its grain volume, its history)")
     ap.add_argument("--mean", nargs=2, type=float, metavar=("T_A", "T_B"),
                     help="with --compare: the two runs' time means (snapshots at t >= T_A, T_B), "
-                         "aligned at H = 1/2, by bands of H; writes DIR_A/mean_comparison.json")
+                         "aligned at H = 1/2, by bands of H; writes DIR_A/mean_comparison.json (or --out's)")
     ap.add_argument("--until", nargs=2, type=float, metavar=("T_A_END", "T_B_END"),
                     help="with --mean: the windows end there (two windows of one run: DIR_A = DIR_B, "
                          "the means' own scatter)")
@@ -239,6 +241,15 @@ def crossing_of_checkpoint(path: str, widths=(0.5, 1.0, 2.0), radius: float = 0.
 
 def main(argv=None) -> int:
     a = build_parser().parse_args(argv)
+    out_given = "out" in explicit_args(argv)
+
+    def report_dir(d):
+        # a report goes with the run it reads (DIR_A), or to --out when given: a stored
+        # checkpoint under validation/ stays as it is
+        r = a.out if out_given else d
+        os.makedirs(r, exist_ok=True)
+        return r
+
     if a.crossing:
         res = crossing_of_checkpoint(a.crossing)
         if MPI.COMM_WORLD.rank == 0:
@@ -248,7 +259,7 @@ def main(argv=None) -> int:
         return 0
     if a.settling:
         res = settling_of_run(a.settling)
-        with open(os.path.join(a.settling, "settling.json"), "w") as f:
+        with open(os.path.join(report_dir(a.settling), "settling.json"), "w") as f:
             json.dump(res, f, indent=1)
         for r in res["pairs"]:
             print(f"t {r['t_a']:g} -> {r['t_b']:g}: max |dH| {r['max_dH']:.3g} at xi {r['xi']:.3g} "
@@ -285,7 +296,7 @@ def main(argv=None) -> int:
                 print(f"front_twophase: error: until = {t1:g}: valid range is (T = {t0:g}, inf)", file=sys.stderr)
                 return 2
         res = compare_means(a.compare[0], a.mean[0], a.compare[1], a.mean[1], *ends)
-        with open(os.path.join(a.compare[0], "mean_comparison.json"), "w") as f:
+        with open(os.path.join(report_dir(a.compare[0]), "mean_comparison.json"), "w") as f:
             json.dump(res, f, indent=1)
         for k in ("a", "b"):
             r = res[k]
@@ -300,7 +311,7 @@ def main(argv=None) -> int:
         return 0
     if a.compare:
         res = compare_transients(*a.compare, last=a.last, align=a.align)
-        with open(os.path.join(a.compare[0], "convergence.json"), "w") as f:
+        with open(os.path.join(report_dir(a.compare[0]), "convergence.json"), "w") as f:
             json.dump(res, f, indent=1)
         for r in res:
             print(" ".join(f"{k} {v:.4g}" for k, v in r.items()))
@@ -1099,15 +1110,58 @@ def rheometry_figure(path, rheo: dict, case: FrontCase, label: str) -> None:
     plt.close(fig)
 
 
+PROFILE_COLUMNS = ("t", "xi", "h", "alpha")
+
+
+def _checkpoint_loop(out) -> dict | None:
+    path = os.path.join(out, "checkpoint.json")
+    if not os.path.isfile(path):
+        return None
+    return json.load(open(path)).get("loop")
+
+
+def run_profiles(out, option: str) -> np.ndarray:
+    """A run directory's snapshot profiles (fields t, xi, h, alpha; units h∞, sqrt(g h∞)):
+    transient_profiles.csv, written when a run stops, or the checkpoint's copy of the same rows
+    (checkpoint.json's loop.profiles, rewritten at every checkpoint) where that one reaches a later
+    snapshot: a run still marching, or a stored checkpoint with no outputs. Exits with an error
+    naming ``option`` if the directory has neither."""
+    path = os.path.join(out, "transient_profiles.csv")
+    d = np.genfromtxt(path, delimiter=",", names=True, ndmin=1) if os.path.isfile(path) else None
+    loop = _checkpoint_loop(out)
+    rows = (loop or {}).get("profiles") or []
+    if rows and (d is None or d.size == 0 or rows[-1][0] > float(d["t"].max()) + 1e-9):
+        arr = np.asarray(rows, dtype=float)
+        d = np.empty(arr.shape[0], dtype=[(k, float) for k in PROFILE_COLUMNS])
+        for i, k in enumerate(PROFILE_COLUMNS):
+            d[k] = arr[:, i]
+    if d is None:
+        raise SystemExit(f"error: {option}: no transient_profiles.csv in {out} (a run's --out) and "
+                         f"no checkpoint.json with snapshot profiles")
+    return d
+
+
+def run_history(out) -> np.ndarray | None:
+    """A run directory's history rows (history.csv, every 10 steps, or the checkpoint's copy
+    where that reaches a later time, as `run_profiles`); None with neither. A key missing
+    from an older row (a run resumed from an older checkpoint) is NaN there."""
+    path = os.path.join(out, "history.csv")
+    h = np.genfromtxt(path, delimiter=",", names=True, ndmin=1) if os.path.isfile(path) else None
+    rows = (_checkpoint_loop(out) or {}).get("hist") or []
+    if rows and (h is None or h.size == 0 or rows[-1]["t"] > float(h["t"].max()) + 1e-9):
+        keys = list(rows[-1])
+        h = np.empty(len(rows), dtype=[(k, float) for k in keys])
+        for k in keys:
+            h[k] = [float(r.get(k, math.nan)) for r in rows]
+    return h
+
+
 def average_front(out, t_min: float) -> dict:
     """`physics.twophase.time_average` of out/transient_profiles.csv from t_min, compared with
     the seed's fronts at the run's Fr (`travelling.compare_with_theory`, RMS over 0.1 < H <
     0.95, lengths 0.2-0.8), with the largest standard deviation of H where H > 0.1."""
     from continuum.physics.twophase import time_average
-    path = os.path.join(out, "transient_profiles.csv")
-    if not os.path.isfile(path):
-        raise SystemExit(f"error: --average: no transient_profiles.csv in {out}")
-    d = np.genfromtxt(path, delimiter=",", names=True)
+    d = run_profiles(out, "--average")
     summ = json.load(open(os.path.join(out, "summary.json")))
     case = case_from_summary(summ)
     r = time_average(d["t"], d["xi"], d["h"], d["alpha"], t_min, align=True)
@@ -1181,10 +1235,9 @@ def window_contacts(out, avg: dict) -> np.ndarray | None:
 def _window_contact_history(out, avg: dict):
     """history.csv's (t, first contact point) rows within the window of ``avg`` where there is
     a contact point, or None without history.csv."""
-    hp = os.path.join(out, "history.csv")
-    if not os.path.isfile(hp):
+    h = run_history(out)
+    if h is None or "xi_contact" not in h.dtype.names:
         return None
-    h = np.genfromtxt(hp, delimiter=",", names=True, ndmin=1)
     t0, t1 = float(avg["times"][0]), float(avg["times"][-1])
     w = (h["t"] >= t0 - 1e-9) & (h["t"] <= t1 + 1e-9) & np.isfinite(h["xi_contact"])
     return h["t"][w], h["xi_contact"][w]
@@ -1218,10 +1271,7 @@ def compare_means(dir_a, t_a: float, dir_b, t_b: float, end_a: float = math.inf,
     from continuum.physics.twophase import shape_differences, time_average
     means, runs = [], {}
     for name, d, t_min, t_end in (("a", dir_a, t_a, end_a), ("b", dir_b, t_b, end_b)):
-        path = os.path.join(d, "transient_profiles.csv")
-        if not os.path.isfile(path):
-            raise SystemExit(f"error: --compare --mean: no transient_profiles.csv in {d} (a run's --out)")
-        p = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+        p = run_profiles(d, "--compare --mean")
         p = p[p["t"] <= t_end + 1e-9]
         if p.size == 0 or not (p["t"] >= t_min - 1e-9).any():
             have = f"{p['t'].min():g}-{p['t'].max():g}" if p.size else "none"
@@ -1247,10 +1297,7 @@ def settling_of_run(out, behind: float = 2.0) -> dict:
     more than ``behind`` h∞ behind the last snapshot's H = 1/2 point) and the head (the rest)."""
     from continuum.physics.travelling import _crossing
     from continuum.physics.twophase import front_track, settling, track_rates, volume_track
-    path = os.path.join(out, "transient_profiles.csv")
-    if not os.path.isfile(path):
-        raise SystemExit(f"error: --settling: no transient_profiles.csv in {out}")
-    d = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+    d = run_profiles(out, "--settling")
     last = np.isclose(d["t"], d["t"].max())
     x_half = float(_crossing(d["xi"][last], d["h"][last], 0.5))
     split = x_half - behind
@@ -1307,11 +1354,7 @@ def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) ->
     stands 0.5 h∞ apart, the same shape to 2e-4)."""
     from continuum.physics.travelling import _crossing
     out = []
-    for d in (dir_a, dir_b):
-        if not os.path.isfile(os.path.join(d, "transient_profiles.csv")):
-            raise SystemExit(f"error: --compare: no transient_profiles.csv in {d} (a finished run's --out)")
-    da, db = (np.genfromtxt(os.path.join(d, "transient_profiles.csv"), delimiter=",", names=True, ndmin=1)
-              for d in (dir_a, dir_b))
+    da, db = (run_profiles(d, "--compare") for d in (dir_a, dir_b))
     for d, r in ((dir_a, da), (dir_b, db)):
         if r.size == 0:
             raise SystemExit(f"error: --compare: {d}/transient_profiles.csv has no snapshot (a run "
