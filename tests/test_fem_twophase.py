@@ -748,6 +748,23 @@ def test_validation_average_of_a_run(tmp_path):
     assert tab["alpha_1.25"]["rms_inflection_tangent"] < 2e-3
     assert tab["alpha_measured"]["rms"] < 1e-3 and tab["alpha_measured"]["rms_inflection_tangent"] < 2e-3
     assert tab["alpha_1"]["rms_inflection_tangent"] > 0.1
+    # the same snapshots as a stored checkpoint (checkpoint.json's settings and rows, no
+    # summary, no csv), averaged into --out: the same numbers, the checkpoint left alone
+    ck, rep = tmp_path / "ck", tmp_path / "rep"
+    ck.mkdir()
+    rows = [[t, float(x), float(h + sgn * w), 1.25] for t, sgn in ((40.0, 1.0), (60.0, -1.0))
+            for x, h, w in zip(xi, H, wave)]
+    (ck / "checkpoint.json").write_text(json.dumps({"settings": {"froude": case.froude_number},
+                                                    "loop": {"profiles": rows, "hist": []}}))
+    p = subprocess.run([sys.executable, script, "--average", str(ck), "30", "--out", str(rep)], env=ENV,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    rc = json.loads((rep / "average.json").read_text())
+    assert sorted(os.listdir(ck)) == ["checkpoint.json"] and (rep / "average_comparison.png").is_file()
+    assert rc["times"] == r["times"] and rc["max_std_H"] == r["max_std_H"]
+    for k in ("alpha_1", "alpha_1.25"):
+        for q in ("rms", "front_length_sim", "front_length_theory"):
+            assert rc[k][q] == pytest.approx(r[k][q], rel=1e-9), (k, q)
 
 
 def where_differs(path, x, y) -> tuple:

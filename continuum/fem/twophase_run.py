@@ -205,7 +205,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--average", nargs=2, metavar=("DIR", "T_MIN"),
                     help="the mean of a run's snapshots at t >= T_MIN against the seed's fronts "
                          "(a statistically steady front); writes DIR/average.json and "
-                         "DIR/average_comparison.png")
+                         "DIR/average_comparison.png (or into --out, if given); DIR may be a run "
+                         "still marching or a stored checkpoint (its physics from checkpoint.json)")
     ap.add_argument("--settling", metavar="DIR",
                     help="how fast DIR's front still changes: max |ΔH| (where H > 0.1), its ξ and "
                          "|ΔH|/Δt between consecutive snapshots, in the body (ξ more than 2 h_inf "
@@ -276,8 +277,9 @@ def main(argv=None) -> int:
                   f"the last {TRACK_LAST} snapshots (no boundary but the inflow's may carry grains)")
         return 0
     if a.average:
-        res = average_front(a.average[0], float(a.average[1]))
-        with open(os.path.join(a.average[0], "average.json"), "w") as f:
+        dest = report_dir(a.average[0])
+        res = average_front(a.average[0], float(a.average[1]), dest)
+        with open(os.path.join(dest, "average.json"), "w") as f:
             json.dump(res, f, indent=1)
         print(json.dumps(res, indent=1))
         return 0
@@ -1156,13 +1158,19 @@ def run_history(out) -> np.ndarray | None:
     return h
 
 
-def average_front(out, t_min: float) -> dict:
+def average_front(out, t_min: float, dest=None) -> dict:
     """`physics.twophase.time_average` of out/transient_profiles.csv from t_min, compared with
     the seed's fronts at the run's Fr (`travelling.compare_with_theory`, RMS over 0.1 < H <
-    0.95, lengths 0.2-0.8), with the largest standard deviation of H where H > 0.1."""
+    0.95, lengths 0.2-0.8), with the largest standard deviation of H where H > 0.1; the
+    figures go to ``dest`` (default: out)."""
     from continuum.physics.twophase import time_average
     d = run_profiles(out, "--average")
-    summ = json.load(open(os.path.join(out, "summary.json")))
+    if os.path.isfile(os.path.join(out, "summary.json")):
+        summ = json.load(open(os.path.join(out, "summary.json")))
+    else:   # a run still marching or a stored checkpoint: its physics from the checkpoint,
+        # as the summary would give it (a run is steady only once its summary says so)
+        mc = make_case(args_of_checkpoint(out))
+        summ = {"steady": False, "physics": {k: getattr(mc, k) for k in PHYSICS.values()} | {"h_inf": mc.h}}
     case = case_from_summary(summ)
     r = time_average(d["t"], d["xi"], d["h"], d["alpha"], t_min, align=True)
     H = r["h_mean"]
@@ -1180,7 +1188,7 @@ def average_front(out, t_min: float) -> dict:
     x, al = r["xi"], r["alpha_mean"]      # transient_profiles.csv is in units of h_inf
     stress = mean_stress(out, r, summ)
     res["balance_snapshots"] = 0 if stress is None else stress.pop("snapshots")
-    res.update(comparison_figure(os.path.join(out, "average_comparison.png"), x, H,
+    res.update(comparison_figure(os.path.join(dest or out, "average_comparison.png"), x, H,
                                  al, case, label, r["h_std"], stress=stress))
     return res
 
