@@ -246,13 +246,14 @@ def test_every_twophase_case_file_is_a_valid_run():
     assert {k: getattr(st, k) for k in mist} == mist
     for r in runs[1:]:
         assert {k: getattr(seen[r], k) for k in model} == {k: getattr(st, k) for k in model}, r
-    # the main job's case is Fig. data_rescaled's Fr 2 run on a coarser mesh (upstream cells of
-    # 1.5 h∞, no refined window) with a longer step, from the cut α = 5/4 front, to t = 40:
-    # nothing else differs
+    # the main job's case is Fig. data_rescaled's Fr 2 run on a mesh with fewer columns (upstream
+    # cells of 1.5 h∞, the contact point's window over ξ = 8-14 only) with a longer step, from the
+    # cut α = 5/4 front, to t = 30: nothing else differs
     main, fr2 = seen["front_fr2_main.toml"], seen["front_fr2_coulomb.toml"]
     diff = {k for k in vars(main) if getattr(main, k) != getattr(fr2, k)}
     assert diff == {"dx_max", "refine_window", "dt_max", "t_end", "snap", "initial_alpha", "initial_cut"}
-    assert (main.dx_max, main.refine_window, main.dt_max, main.t_end) == (1.5, None, 0.1, 40.0)
+    assert (main.dx_max, tuple(main.refine_window), main.dt_max, main.t_end) == (1.5, (8.0, 14.0), 0.1, 30.0)
+    assert main.dx_window == fr2.dx_window == 0.0625
     assert (main.initial_alpha, main.initial_cut) == (1.25, 0.15) and fr2.initial_alpha == 1.0
 
 
