@@ -45,6 +45,7 @@ is labelled so: "at rest" with the criteria it fails when the interface has stop
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
@@ -548,7 +549,7 @@ def main(argv=None) -> int:
             "normal_velocity": last.get("un_max", np.inf) < 1e-3}
     summary = {
         "case": "front_twophase", "froude": case.froude_number, "c": tp.c * case.scales["velocity"],
-        "physics": {k: getattr(case, k) for k in PHYSICS.values()} | {"h_inf": case.h},
+        "physics": physics_of(case),
         "c_nondim": tp.c, "h_inf": case.h, "dofs": int(dofs), "t": tp.t, "steps": n,
         # the interface at rest, the column flux uniform, the grains kept. The contour's
         # crossing is not a criterion of the state: on an exact steady streamline the scheme's
@@ -918,6 +919,11 @@ def make_case(a) -> FrontCase:
     return FrontCase(eps_gamma=a.eps, delta_p=1e-3, **kw)
 
 
+def physics_of(case: FrontCase) -> dict:
+    """summary.json's "physics": the FrontCase fields of the physics flags, and h_inf."""
+    return {k: getattr(case, k) for k in PHYSICS.values()} | {"h_inf": case.h}
+
+
 def case_from_summary(summ: dict) -> FrontCase:
     """The FrontCase of a finished run (its physics and depth; the Froude number alone in runs
     written before the physics flags existed, which all had the default physics)."""
@@ -1119,6 +1125,13 @@ def _checkpoint_loop(out) -> dict | None:
     path = os.path.join(out, "checkpoint.json")
     if not os.path.isfile(path):
         return None
+    return _read_loop(path, os.stat(path).st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=4)
+def _read_loop(path: str, mtime_ns: int) -> dict | None:
+    # one read per checkpoint version: a comparison asks for a run's profiles and, twice, its
+    # history (a stored checkpoint's JSON is a few MB)
     return json.load(open(path)).get("loop")
 
 
@@ -1169,8 +1182,7 @@ def average_front(out, t_min: float, dest=None) -> dict:
         summ = json.load(open(os.path.join(out, "summary.json")))
     else:   # a run still marching or a stored checkpoint: its physics from the checkpoint,
         # as the summary would give it (a run is steady only once its summary says so)
-        mc = make_case(args_of_checkpoint(out))
-        summ = {"steady": False, "physics": {k: getattr(mc, k) for k in PHYSICS.values()} | {"h_inf": mc.h}}
+        summ = {"steady": False, "physics": physics_of(make_case(args_of_checkpoint(out)))}
     case = case_from_summary(summ)
     r = time_average(d["t"], d["xi"], d["h"], d["alpha"], t_min, align=True)
     H = r["h_mean"]
