@@ -252,7 +252,7 @@ def test_every_twophase_case_file_is_a_valid_run():
     main, fr2 = seen["front_fr2_main.toml"], seen["front_fr2_coulomb.toml"]
     diff = {k for k in vars(main) if getattr(main, k) != getattr(fr2, k)}
     assert diff == {"dx_max", "refine_window", "dt_max", "t_end", "snap", "initial_alpha", "initial_cut"}
-    assert (main.dx_max, tuple(main.refine_window), main.dt_max, main.t_end) == (1.5, (8.0, 14.0), 0.1, 30.0)
+    assert (main.dx_max, tuple(main.refine_window), main.dt_max, main.t_end) == (1.5, (8.0, 14.0), 0.1, 25.0)
     assert main.dx_window == fr2.dx_window == 0.0625
     assert (main.initial_alpha, main.initial_cut) == (1.25, 0.15) and fr2.initial_alpha == 1.0
 
