@@ -1220,6 +1220,23 @@ def test_simulate_runs_a_twophase_case_file_with_physics_overrides(simulated_two
         assert len(lines) == 1 and word in lines[0], p.stderr
 
 
+def test_snapshot_figures_show_the_lab_velocity_interface_and_the_head(tmp_path):
+    # snapshots.png and tip.png (the run's, unless --no-pictures) from a synthetic layer: a
+    # tanh front ending at ξ = 3 moving at c = 1 through a fixed grid; the head's window is
+    # 5 h_inf behind to 1.5 ahead of the last wet column
+    from matplotlib import image as mpimg
+
+    from continuum.fem.twophase_run import _figure
+    xg, zg = np.linspace(-10.0, 6.0, 65), np.linspace(0.0, 1.5, 25)
+    X, Z = np.meshgrid(xg, zg)
+    ph = np.tanh(8.0 * (np.minimum(1.0, 0.5 * (3.0 - X)) - Z))
+    u = np.stack([np.where(ph > 0, 0.5 * Z - 1.0, -1.0), np.zeros_like(X)], axis=-1)
+    _figure(str(tmp_path / "snapshots.png"), xg, zg, [(0.5, u, ph), (1.0, u, ph)], 1.0, " (test)")
+    a, b = (mpimg.imread(tmp_path / n) for n in ("snapshots.png", "tip.png"))
+    assert a.shape[0] > a.shape[1] / 3 and b.shape[1] > b.shape[0]      # two panels; one wide head
+    assert np.ptp(a[..., :3]) > 0.5 and np.ptp(b[..., :3]) > 0.5        # not blank
+
+
 def _simpson_rows(z, f):
     """Composite Simpson on profiles.csv's samples (an even number of equal intervals per mesh
     row): exact for the cubic ψ u within a row."""
@@ -1248,8 +1265,11 @@ def test_twophase_run_writes_fields_profiles_local_numbers_and_progress(simulate
     assert np.all(hist["eta_s"] > 0)
     assert np.all(hist["eta_s"] <= (0.3 - hist["t"]) * hist["wall"] / hist["t"] * (1 + 1e-6))
     assert s["last"]["eta_s"] == 0.0
-    # the case file's `pictures = false` is --no-pictures: the run says how to make them
+    # the case file's `pictures = false` is --no-pictures: the run says how to make them, and
+    # leaves out the streamline snapshots (matplotlib), not the figures of the numbers
     assert f"pictures: by `continuum inspect {out}`" in stdout
+    assert not (out / "snapshots.png").exists() and not (out / "tip.png").exists()
+    assert (out / "front_comparison.png").stat().st_size > 10000
 
     # the fields, in SI, read back from fields.pvd (and named in fields.xdmf)
     from continuum.io.inspect import load_fields     # (pyvista is imported there on use)

@@ -23,7 +23,7 @@ Marches `continuum.fem.twophase.TwoPhaseFront` from the seed's α = 1 front; wri
 with `eta_s`, the wall time left), h(ξ), α(ξ), the column's Ī and local Fr (front_profile.csv),
 lab-frame u(z) at stations (profiles.csv), the fields for ParaView (fields.xdmf, fields.pvd:
 u, p, ψ, I, η; written first, so a failed run keeps them) and their pictures (`continuum
-inspect`: front_I_streamlines.png; `--no-pictures` skips them), the comparison with the seed's
+inspect`: front_I_streamlines.png; `--no-pictures` skips them and snapshots.png, tip.png), the comparison with the seed's
 fronts (front_comparison.png), α, Ī and Fr along ξ (front_alpha.png), u(z) at the stations
 (front_profiles.png), the front rheometry (front_rheometry.png: case 3), u·n/c
 along the interface's contour, n out of the grains (contour_un.csv), the
@@ -169,8 +169,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "re-initialisation")
     ap.add_argument("--reuse", action="store_true", help="redo the comparison from --out's files")
     ap.add_argument("--no-pictures", dest="pictures", action="store_false",
-                    help="do not render the fields' pyvista pictures at the end (`continuum inspect "
-                         "DIR` makes them later)")
+                    help="do not render the fields' pictures at the end: pyvista's (`continuum inspect "
+                         "DIR` makes them later) and snapshots.png, tip.png (matplotlib streamlines, "
+                         "several seconds); the numbers and the other figures are written")
     ap.add_argument("--checkpoint-every", type=int, default=50,
                     help="write a checkpoint to --out every this many steps (0: only at the end)")
     ap.add_argument("--resume", metavar="DIR",
@@ -643,7 +644,8 @@ def main(argv=None) -> int:
             for r in un_profile:
                 f.write(",".join(f"{v:.8g}" for v in r) + "\n")
         suffix = state_suffix(summary)
-        _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, suffix)
+        if a.pictures:
+            _figure(os.path.join(a.out, "snapshots.png"), xg, zg, snaps, tp.c, suffix)
         profile_figures(a.out, col, prof, stations, case, suffix)
         summary["comparison"] = compare(a.out, case, suffix, stress=stress)
         with open(os.path.join(a.out, "summary.json"), "w") as f:
