@@ -708,6 +708,27 @@ def test_compare_means_reads_a_running_or_stored_checkpoint(tmp_path):
                            "45", "40"], env=ENV, capture_output=True, text=True, timeout=300)
     assert none.returncode != 0 and "no transient_profiles.csv" in none.stderr
     assert "checkpoint.json" in none.stderr and "Traceback" not in none.stderr
+    # --bins: at each common time, where along ξ the runs differ. csv against itself shifted by
+    # one snapshot (ck's t = 50 is csv's too, so pair the csv run with a copy drifted in time):
+    # the drifting tanh's difference is largest at its crossing, in the bin [-10, 0) or [0, 10)
+    drift = tmp_path / "drift"
+    drift.mkdir()
+    moved = [[t, x, float(0.5 * (1 - np.tanh(x - 0.1 * (t - 40.0) - 0.5))), al] for t, x, _, al in prof]
+    (drift / "checkpoint.json").write_text(json.dumps({"loop": {"profiles": moved, "hist": hist}}))
+    p = subprocess.run([sys.executable, script, "--compare", str(ck), str(drift), "--bins", "10", "--out",
+                        str(rep)], env=ENV, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    rows = json.loads((rep / "convergence.json").read_text())
+    assert [r["t_a"] for r in rows] == [40.0, 50.0, 60.0] and p.stdout.count("max |dH| by xi: [-20, -10)") == 3
+    for r, (t, H) in zip(rows, snaps):
+        d = np.abs(H - np.array([row[2] for row in moved if row[0] == t]))
+        assert [b[0] for b in r["bins"]] == [-20.0, -10.0, 0.0]
+        assert max(b[2] for b in r["bins"]) == pytest.approx(d.max(), rel=1e-12)
+        assert sum(b[3] for b in r["bins"]) == xi.size
+    bad = subprocess.run([sys.executable, script, "--compare", str(ck), str(drift), "--mean", "45", "40",
+                          "--bins", "10"], env=ENV, capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and "error: bins = 10: valid only with --compare" in bad.stderr
+    assert "Traceback" not in bad.stderr
 
 
 def test_validation_average_of_a_run(tmp_path):

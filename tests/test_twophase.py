@@ -550,3 +550,18 @@ def test_column_volume_of_cell_averages_on_graded_columns_is_exact():
     vt = volume_track(t, np.tile(mid, 3), hh, -30.0, last=2)
     assert vt["rate_all"] == pytest.approx(-2.5e-3, rel=1e-9) and vt["rate_last"] == pytest.approx(-2.5e-3, rel=1e-9)
     assert vt["t_first_last"] == 101.0
+
+
+def test_binned_differences_take_the_largest_difference_in_each_bin():
+    # bins at multiples of the width; a column on an edge belongs to the bin it opens; empty
+    # bins are left out; a width that is not positive is refused in one line
+    from continuum.physics.twophase import binned_differences
+    xi = np.array([-20.0, -15.0, -10.0, -9.5, 3.0, 9.999])
+    ha = np.array([1.0, 1.0, 0.9, 0.8, 0.5, 0.1])
+    hb = ha + np.array([1e-3, -4e-3, 2e-3, -1e-2, 0.0, 0.3])
+    r = binned_differences(xi, ha, hb, 10.0)
+    assert [b[:2] for b in r] == [[-20.0, -10.0], [-10.0, 0.0], [0.0, 10.0]]
+    assert [b[3] for b in r] == [2, 2, 2]
+    assert r[0][2] == pytest.approx(4e-3) and r[1][2] == pytest.approx(1e-2) and r[2][2] == pytest.approx(0.3)
+    with pytest.raises(ValueError, match=r"bins = 0: valid range is \(0, inf\) h_inf"):
+        binned_differences(xi, ha, hb, 0.0)

@@ -193,6 +193,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "at their common snapshot times; writes DIR_A/convergence.json (or --out's, if given). A run "
                          "directory is read from its transient_profiles.csv or, where that is older or "
                          "missing (a run still marching, a stored checkpoint), from checkpoint.json")
+    ap.add_argument("--bins", type=float, metavar="W",
+                    help="with --compare (not --mean): also max |ΔH| in bins of ξ of width W h_inf at "
+                         "each common time (where along the layer the runs differ), in convergence.json")
     ap.add_argument("--last", action="store_true",
                     help="with --compare: each run's last snapshot, whatever their times")
     ap.add_argument("--align", action="store_true",
@@ -293,6 +296,10 @@ def main(argv=None) -> int:
         print(f"front_twophase: error: until = {a.until[0]:g} {a.until[1]:g}: valid only with "
               f"--compare DIR_A DIR_B --mean T_A T_B", file=sys.stderr)
         return 2
+    if a.bins is not None and (a.mean or not a.compare):
+        print(f"front_twophase: error: bins = {a.bins:g}: valid only with --compare DIR_A DIR_B "
+              f"(the snapshots at common times, not --mean)", file=sys.stderr)
+        return 2
     if a.compare and a.mean:
         ends = a.until if a.until else (math.inf, math.inf)
         for t0, t1 in zip(a.mean, ends):
@@ -314,11 +321,16 @@ def main(argv=None) -> int:
                       f"rms {v['rms_dH']:.3g} over {v['columns']} columns")
         return 0
     if a.compare:
-        res = compare_transients(*a.compare, last=a.last, align=a.align)
+        if a.bins is not None and not a.bins > 0:
+            print(f"front_twophase: error: bins = {a.bins:g}: valid range is (0, inf) h_inf", file=sys.stderr)
+            return 2
+        res = compare_transients(*a.compare, last=a.last, align=a.align, bins=a.bins)
         with open(os.path.join(report_dir(a.compare[0]), "convergence.json"), "w") as f:
             json.dump(res, f, indent=1)
         for r in res:
-            print(" ".join(f"{k} {v:.4g}" for k, v in r.items()))
+            print(" ".join(f"{k} {v:.4g}" for k, v in r.items() if k != "bins"))
+            if "bins" in r:
+                print("  max |dH| by xi: " + ", ".join(f"[{lo:g}, {hi:g}) {m:.2g}" for lo, hi, m, _ in r["bins"]))
         return 0
     if a.reuse:
         summ = json.load(open(os.path.join(a.out, "summary.json")))
@@ -1364,7 +1376,7 @@ def body_grid_mode(d, times, x_half) -> dict:
     return out
 
 
-def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) -> list:
+def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False, bins: float | None = None) -> list:
     """Two runs (on the same ξ columns, or B interpolated onto A's), at each common snapshot time:
     `physics.twophase.profile_differences` (max |ΔH| where H > 0.1, |Δα| where H > 0.2, tips).
     ``last``: each run's last snapshot only, whatever their times (two settled fronts, e.g. a
@@ -1373,7 +1385,10 @@ def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) ->
     the difference of the shapes. A settled front in the front's frame can stand anywhere (the
     frame's speed is the front's, and the grains' net inflow is zero): where is set by the grain
     volume the run started with (measured: the same front from scratch and through four meshes
-    stands 0.5 h∞ apart, the same shape to 2e-4)."""
+    stands 0.5 h∞ apart, the same shape to 2e-4). ``bins``: also max |ΔH| in bins of ξ of that
+    width on A's columns (`physics.twophase.binned_differences`), where along the layer the runs
+    differ."""
+    from continuum.physics.twophase import binned_differences
     from continuum.physics.travelling import _crossing
     out = []
     da, db = (run_profiles(d, "--compare") for d in (dir_a, dir_b))
@@ -1402,10 +1417,14 @@ def compare_transients(dir_a, dir_b, last: bool = False, align: bool = False) ->
             # B's range (both are column integrals over cells: an O(Δξ²) difference); B's tip
             # from its own columns
             k = (xa >= xb.min()) & (xa <= xb.max())
-            r = profile_differences(xa[k], ha[k], aa[k], np.interp(xa[k], xb, hb), np.interp(xa[k], xb, ab))
+            hbi = np.interp(xa[k], xb, hb)
+            r = profile_differences(xa[k], ha[k], aa[k], hbi, np.interp(xa[k], xb, ab))
             r["tip_b"] = front_tip(xb - shift, hb)     # in its own frame
+            xa, ha, hb = xa[k], ha[k], hbi
         else:
             r = profile_differences(xa, ha, aa, hb, ab)
+        if bins is not None:
+            r["bins"] = binned_differences(xa, ha, hb, bins)
         out.append({"t_a": float(t), "t_b": float(tb), **r, **({"shift": shift} if align else {})})
     return out
 

@@ -372,6 +372,19 @@ def profile_differences(xi: np.ndarray, h_a, alpha_a, h_b, alpha_b,
             "tip_a": front_tip(xi, h_a), "tip_b": front_tip(xi, h_b)}
 
 
+def binned_differences(xi: np.ndarray, h_a, h_b, width: float) -> list:
+    """Two fronts on the same columns ξ: max |h_a - h_b| in bins of ξ of ``width``, their edges at
+    multiples of it, as [lo, hi, max |Δh|, columns] for each bin that holds a column. Where along
+    ξ two runs differ, and how that moves from one snapshot to the next (a disturbance travelling
+    down the layer: the domain-length checks)."""
+    if not width > 0:
+        raise ValueError(f"bins = {width:g}: valid range is (0, inf) h_inf")
+    xi, d = np.asarray(xi, dtype=float), np.abs(np.asarray(h_a, dtype=float) - np.asarray(h_b, dtype=float))
+    k = np.floor(xi / width + 1e-9).astype(int)
+    return [[float(j * width), float((j + 1) * width), float(d[k == j].max()), int((k == j).sum())]
+            for j in np.unique(k)]
+
+
 def shape_differences(x_a, h_a, x_b, h_b, bands=(("H_gt_0.1", 0.1, 2.0), ("toe", 0.1, 0.3),
                                                   ("body", 0.3, 0.95), ("H_gt_0.5", 0.5, 2.0))) -> dict:
     """Two front shapes on their own columns (two time means, or two settled fronts), B shifted
