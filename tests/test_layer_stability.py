@@ -327,6 +327,50 @@ def test_a_viscous_surface_band_barely_moves_k():
             prev = k
 
 
+@pytest.mark.parametrize("k", [0.1, 1.0])
+def test_rows_converge_to_the_collocation_at_fourth_order_on_the_newtonian_film(k):
+    """`Rows` (the FEM's P2-P1disc rows in z, an independent discretisation): on the Newtonian
+    film, whose fields are polynomials, the eigenvalue error goes like h⁴ (2p for P2;
+    measured rates 3.99-4.08 at nz 5-20)."""
+    b = ls.newtonian_base(0.5, 0.5)
+    s0 = ls.eigenvalues(b, k, 40)[0]
+    err = [abs(ls.leading_eigenvalue(b, k, ls.Rows(nz), guess=s0) - s0) for nz in (5, 10, 20)]
+    for e0, e1 in zip(err, err[1:]):
+        assert 3.7 < math.log2(e0 / e1) < 4.3
+    assert err[-1] < 1e-9
+
+
+@pytest.mark.parametrize("k", [0.2, 1.0, 2.0])
+def test_rows_converge_at_three_halves_on_bagnold(k):
+    """On the Bagnold layer the fields go like sqrt(1 - z) at the surface (u_z ~ (1 - z)^-1/2),
+    which P2 rows in z resolve at O(h^3/2) (measured rates 1.42-1.62 at nz 10-40); at the FEM's
+    nz = 10 the surface mode's σ is within 4e-4 of the collocation's."""
+    b = ls.mu_i_base(R, TH, 1.0)
+    s0 = ls.eigenvalues(b, k, 50)[0]
+    err = [abs(ls.leading_eigenvalue(b, k, ls.Rows(nz), guess=s0) - s0) for nz in (10, 20, 40)]
+    for e0, e1 in zip(err, err[1:]):
+        assert 1.4 < math.log2(e0 / e1) < 1.7
+    assert err[0] < 4e-4
+
+
+def test_the_fems_rows_alone_do_not_explain_its_faster_less_damped_waves():
+    """The forced-wave check (docs/layer_stability.md §10-11): the FEM's k at Fr 1 is 5-8% low
+    in Re k and 13-18% low in Im k (1.0637 + 0.0651i, 1.8058 + 0.2135i at ω = 1.2, 2 on nz 10).
+    Its vertical discretisation alone, a sharp surface on 10 P2 rows, moves k by < 0.3%: the
+    gap is not the vertical resolution."""
+    sc = math.sqrt(math.cos(TH))
+    b = ls.mu_i_base(R, TH, 1.0)
+    fem = {1.2: 1.0637 + 0.0651j, 2.0: 1.8058 + 0.2135j}
+    for w in (1.2, 2.0, 2.7):
+        k0, s0 = ls.spatial_k(b, w / sc, 1.0)
+        k10, _ = ls.spatial_k(b, w / sc, 1.0, n=ls.Rows(10), k_guess=k0, sigma_guess=s0)
+        assert abs(k10.real / k0.real - 1) < 3e-3
+        assert abs(k10.imag / k0.imag - 1) < 3e-3
+        if w in fem:
+            assert k0.real - fem[w].real > 20 * abs(k10.real - k0.real)
+            assert k0.imag - fem[w].imag > 5 * abs(k10.imag - k0.imag)
+
+
 def test_bad_inputs_raise_parameter_error():
     with pytest.raises(ParameterError, match="froude"):
         ls.mu_i_base(R, TH, -1.0)
@@ -336,6 +380,10 @@ def test_bad_inputs_raise_parameter_error():
         ls.newtonian_base(0.0, 0.3)
     with pytest.raises(ParameterError, match="n = 2"):
         ls.chebyshev(2)
+    with pytest.raises(ParameterError, match="nz = 0"):
+        ls.Rows(0)
+    with pytest.raises(ParameterError, match="quad = 2"):
+        ls.Rows(10, quad=2)
     with pytest.raises(ParameterError, match="k"):
         ls.operators(ls.newtonian_base(1.0, 0.3), complex(np.nan, 0.0))
     with pytest.raises(ParameterError, match="V = 3"):

@@ -165,11 +165,94 @@ def chebyshev(n: int) -> tuple[np.ndarray, np.ndarray]:
     return 0.5 * (1.0 + x), 2.0 * D
 
 
-def operators(base: BaseFlow, k: complex, n: int = 40) -> tuple[np.ndarray, np.ndarray]:
-    """A, B (complex, size 3(n + 1) + 1) with A q = σ B q, q = (u, w, p, η_s) (module docstring)."""
+@dataclass(frozen=True)
+class Rows:
+    """The two-phase FEM's vertical discretisation, for `operators` in place of the Chebyshev
+    N: a Galerkin method in z on `nz` uniform rows of 1/nz h∞ with a sharp surface at z = 1,
+    velocity P2 and pressure P1 discontinuous in each row (the x direction is exact, e^{ikx}).
+    It is Q2–P1disc (`continuum.fem.twophase`) restricted to one Fourier mode, without the
+    diffuse interface and the regularisations: what the rows alone do to k (docs/layer_stability.md
+    §11). Weak form (test functions v, r for u, w; the bed terms vanish, the surface terms are
+    the linearised tangential and normal conditions of the module docstring):
+
+        σ∫uv = ∫(-ik u0 u - u0' w - ik p - 2k²η_0 u)v - ∫δT v_z + tan θ η_s v(1),
+        σ∫wr = ∫(-ik u0 w + ik δT)r + ∫(p + 2ik η_0 u) r_z - η_s r(1),
+        0 = ∫(ik u + w_z) q,        σ η_s = w(1) - ik u0(1) η_s,
+
+    δT = η_t(u_z + ik w) + b p, integrated by `quad` Gauss points per row (the coefficients go
+    like sqrt(1 - z) in the top row)."""
+
+    nz: int
+    quad: int = 8
+
+    def __post_init__(self):
+        if not (isinstance(self.nz, (int, np.integer)) and 1 <= self.nz <= 2000):
+            raise ParameterError("nz", self.nz, "integers in [1, 2000]")
+        if not (isinstance(self.quad, (int, np.integer)) and 3 <= self.quad <= 40):
+            raise ParameterError("quad", self.quad, "integers in [3, 40]")
+
+
+def _rows_operators(base: BaseFlow, k: complex, rows: Rows) -> tuple[np.ndarray, np.ndarray]:
+    """`Rows`'s A, B: unknowns u, w at the 2 nz + 1 P2 nodes (node 0 the bed), p's two
+    coefficients (1, z - z_cell) per row, η_s."""
+    nz, ik = rows.nz, 1j * k
+    nn = 2 * nz + 1
+    U, W, P, H = 0, nn, 2 * nn, 2 * nn + 2 * nz
+    m = H + 1
+    A = np.zeros((m, m), dtype=complex)
+    B = np.zeros_like(A)
+    xg, wg = np.polynomial.legendre.leggauss(rows.quad)
+    r = 0.5 * (xg + 1.0)                                 # reference points on [0, 1]
+    # P2 shape functions on [0, 1] (nodes 0, 1/2, 1) and their r-derivatives
+    N = np.array([2 * (r - 0.5) * (r - 1.0), -4 * r * (r - 1.0), 2 * r * (r - 0.5)])
+    dN = np.array([4 * r - 3.0, -8 * r + 4.0, 4 * r - 1.0])
+    h = 1.0 / nz
+    for e in range(nz):
+        z = (e + r) * h
+        zeta = (1.0 - z) ** (1.0 / base.q)
+        u0, g0 = base.u0(zeta), base.gamma0(zeta)
+        et, b, e0 = base.eta_t(zeta), base.b(zeta), base.eta0(zeta)
+        w = 0.5 * wg * h
+        dz = dN / h
+        Q = np.array([np.ones_like(r), (r - 0.5) * h])   # P1disc basis
+        idx = 2 * e + np.arange(3)
+        pi = P + 2 * e + np.arange(2)
+        ev = lambda f: (N * f * w) @ N.T                 # noqa: E731  ∫ f N_i N_j
+        # x momentum, rows U + idx (test v = N_i)
+        A[np.ix_(U + idx, U + idx)] += ev(-ik * u0 - 2 * k * k * e0) - (dz * et * w) @ dz.T
+        A[np.ix_(U + idx, W + idx)] += ev(-g0) - (dz * et * ik * w) @ N.T
+        A[np.ix_(U + idx, pi)] += (N * (-ik) * w) @ Q.T - (dz * b * w) @ Q.T
+        B[np.ix_(U + idx, U + idx)] += ev(1.0)
+        # z momentum, rows W + idx (test r = N_i)
+        A[np.ix_(W + idx, U + idx)] += (N * ik * et * w) @ dz.T + (dz * 2 * ik * e0 * w) @ N.T
+        A[np.ix_(W + idx, W + idx)] += ev(-ik * u0 - k * k * et)
+        A[np.ix_(W + idx, pi)] += (N * ik * b * w) @ Q.T + (dz * w) @ Q.T
+        B[np.ix_(W + idx, W + idx)] += ev(1.0)
+        # continuity, rows pi (test q = Q_j)
+        A[np.ix_(pi, U + idx)] += (Q * ik * w) @ N.T
+        A[np.ix_(pi, W + idx)] += (Q * w) @ dz.T
+    top = nn - 1
+    A[U + top, H] += base.tan_theta
+    A[W + top, H] += -1.0
+    for r0 in (U, W):                                   # u = w = 0 at the bed
+        A[r0, :] = 0.0
+        B[r0, :] = 0.0
+        A[r0, r0] = 1.0
+    zeta1 = np.zeros(1)
+    A[H, H] = -ik * float(base.u0(zeta1)[0])
+    A[H, W + top] = 1.0
+    B[H, H] = 1.0
+    return A, B
+
+
+def operators(base: BaseFlow, k: complex, n: int | Rows = 40) -> tuple[np.ndarray, np.ndarray]:
+    """A, B (complex, size 3(n + 1) + 1) with A q = σ B q, q = (u, w, p, η_s) (module docstring);
+    `n` a `Rows` gives the FEM's vertical discretisation instead of Chebyshev collocation."""
     k = complex(k)
     if not (np.isfinite(k.real) and np.isfinite(k.imag)):
         raise ParameterError("k", str(k), "finite complex numbers")
+    if isinstance(n, Rows):
+        return _rows_operators(base, k, n)
     zeta, D = chebyshev(n)
     N1 = n + 1
     Qm = base.q * zeta ** (base.q - 1)                 # M = 1/J
