@@ -371,6 +371,39 @@ def test_the_fems_rows_alone_do_not_explain_its_faster_less_damped_waves():
             assert k0.imag - fem[w].imag > 5 * abs(k10.imag - k0.imag)
 
 
+def test_the_contours_gain_accounts_for_most_of_the_fems_wave_gap():
+    """The FEM's surface, the contour the flow sees, moves G = 1.233 times as far as its grain
+    volume on a flat layer at a row of nodes (`tests/test_fem_frozen_flow.py`, measured). The
+    linear problem with that gain (`with_surface_gain`) moves k by -6.3% in Re and -13 to -16%
+    in Im, and comes within 1.7% in Re k and 6.2% in Im k of the FEM's (§10: 1.0637 + 0.0651i,
+    1.8058 + 0.2135i on dx 0.5, 2.5502 + 0.4191i on dx 0.25), against 5-8% and 13-18% without.
+    G = 1 is the exact problem."""
+    sc = math.sqrt(math.cos(TH))
+    b = ls.mu_i_base(R, TH, 1.0)
+    assert ls.with_surface_gain(b, 1.0) == b
+    fem = {1.2: 1.0637 + 0.0651j, 2.0: 1.8058 + 0.2135j, 2.7: 2.5502 + 0.4191j}
+    for w, kf in fem.items():
+        k0, s0 = ls.spatial_k(b, w / sc, 1.0)
+        kg, _ = ls.spatial_k(ls.with_surface_gain(b, 1.233), w / sc, 1.0, k_guess=k0, sigma_guess=s0)
+        assert abs(kf.real / kg.real - 1) < 0.018 and abs(kf.imag / kg.imag - 1) < 0.065
+        assert abs(kf.real / k0.real - 1) > 0.05 and abs(kf.imag / k0.imag - 1) > 0.12
+        assert -0.065 < kg.real / k0.real - 1 < -0.06 and -0.17 < kg.imag / k0.imag - 1 < -0.12
+        kr, _ = ls.spatial_k(ls.with_surface_gain(b, 1.233), w / sc, 1.0, n=ls.Rows(10), k_guess=kg)
+        assert abs(kr - kg) < 1e-3 * abs(kg)              # the rows model agrees
+    with pytest.raises(ParameterError, match="gain"):
+        ls.with_surface_gain(b, 0.0)
+
+
+def test_the_contours_gain_lowers_the_roll_wave_threshold():
+    """With G = 1.233 the long-wave threshold falls from Fr_c = 0.639 to 0.599 (ν(Fr) = 0)."""
+    def nu(fr, g):
+        return ls.long_wave_coefficients(ls.with_surface_gain(ls.mu_i_base(R, TH, fr), g), 30)[1]
+    f1 = brentq(lambda fr: nu(fr, 1.0), 0.3, 1.5, xtol=1e-7)
+    fg = brentq(lambda fr: nu(fr, 1.233), 0.3, 1.5, xtol=1e-7)
+    assert f1 == pytest.approx(lw.roll_wave_froude_depth_resolved(R, TH), abs=1e-4)
+    assert fg == pytest.approx(0.5989, abs=5e-4)
+
+
 def test_bad_inputs_raise_parameter_error():
     with pytest.raises(ParameterError, match="froude"):
         ls.mu_i_base(R, TH, -1.0)

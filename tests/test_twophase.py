@@ -8,7 +8,9 @@ from scipy import integrate
 
 from continuum.physics import bagnold
 from continuum.physics.rheology import make_rheology
+from continuum.errors import ParameterError
 from continuum.physics.twophase import (capsule_distance, capsule_flow, contact_points, distance_to_segments,
+                                        contour_gain, packet_flow, packet_height, packet_surface,
                                         front_tip, graded_nodes, wedge_flow, wedge_height, graded_rows, top_rows, detached_patches, mist_return_shifts, heaviside, heaviside_integral,
                                         layer_shear_rate, layer_velocity, profile_differences,
                                         profile_stations, refine_window, zero_contour)
@@ -565,3 +567,44 @@ def test_binned_differences_take_the_largest_difference_in_each_bin():
     assert r[0][2] == pytest.approx(4e-3) and r[1][2] == pytest.approx(1e-2) and r[2][2] == pytest.approx(0.3)
     with pytest.raises(ValueError, match=r"bins = 0: valid range is \(0, inf\) h_inf"):
         binned_differences(xi, ha, hb, 0.0)
+
+
+def test_packet_flow_is_divergence_free_carries_its_surface_exactly_and_not_through_the_bed():
+    """`packet_flow` (the frozen travelling-wave check): ∇·u = 0, the surface z_s = 1/(1 - η(x - Ct))
+    material (∂t z_s + u ∂x z_s = w there), w = 0 on the bed, and where η = 0 the layer's
+    profile (measured 3e-11, 1e-11 and 0 by central differences)."""
+    P = dict(amplitude=0.05, k=1.3, speed=0.8, x0=-3.0, width=4.0)
+    prof = lambda z: np.where(z < 1, (5 / 3) * (1 - np.clip(1 - z, 0, None) ** 1.5), 5 / 3) - 1.0  # noqa: E731
+    rng = np.random.default_rng(0)
+    x, z, t, h = rng.uniform(-10, 5, 50), rng.uniform(0.05, 1.4, 50), 1.7, 1e-5
+
+    def f(x, z, t):
+        return packet_flow(x, z, t, *P.values(), profile=prof)
+
+    div = (f(x + h, z, t)[0] - f(x - h, z, t)[0] + f(x, z + h, t)[1] - f(x, z - h, t)[1]) / (2 * h)
+    assert np.abs(div).max() < 1e-9
+    zs = packet_surface(x, t, *P.values())
+    u, w = f(x, zs, t)
+    dzt = (packet_surface(x, t + h, *P.values()) - packet_surface(x, t - h, *P.values())) / (2 * h)
+    dzx = (packet_surface(x + h, t, *P.values()) - packet_surface(x - h, t, *P.values())) / (2 * h)
+    assert np.abs(dzt + u * dzx - w).max() < 1e-9
+    assert np.abs(f(x, 0 * x, t)[1]).max() == 0.0
+    far = np.array([-60.0, 40.0])                     # η = 0 there: the flat layer's profile
+    assert np.abs(packet_height(far, t, *P.values())[0]).max() < 1e-30
+    assert np.allclose(f(far, np.array([0.5, 0.9]), t)[0], prof(np.array([0.5, 0.9])), atol=1e-14)
+
+
+@pytest.mark.parametrize("r", [0.25, 0.5, 1.0, 2.0])
+def test_contour_gain_is_the_linear_crossing_of_a_displaced_sampled_logistic(r):
+    """`contour_gain` against the crossing computed directly: nodes at z = j h, the logistic
+    of width ε = r h centred at δ = ±1e-6 h, the ψ = 1/2 crossing of the linear interpolant."""
+    zs = np.arange(-6, 7, dtype=float)
+    for d in (1e-6, -1e-6):
+        psi = 1.0 / (1.0 + np.exp((zs - d) / r))
+        j = np.nonzero((psi[:-1] - 0.5) * (psi[1:] - 0.5) <= 0)[0][0]
+        zc = zs[j] + (psi[j] - 0.5) / (psi[j] - psi[j + 1])
+        assert zc / d == pytest.approx(contour_gain(r), rel=1e-5)
+    assert contour_gain(0.5) == pytest.approx(1.3130, abs=1e-4)
+    assert contour_gain(r) > contour_gain(2 * r) > 1.0
+    with pytest.raises(ParameterError, match="eps_over_row"):
+        contour_gain(0.0)

@@ -26,6 +26,12 @@ The wedge (`FrozenWedge`, `physics.twophase.wedge_flow`): a front-like flow whos
 is a stagnation point, so the exact contact point stands still; the diffuse one creeps ahead by
 itself (0.14 c at nz 10, first order).
 
+The travelling packet (`FrozenPacket`, `physics.twophase.packet_flow`): a flat layer whose
+surface carries a Gaussian packet of waves at a prescribed speed, exactly (every level set of
+z (1 - η(x - C t)) a streamline in the packet's frame): the contour's amplitude and phase against
+the exact surface's measure the scheme's damping and phase speed of a travelling surface wave, the
+kinematic part of the forced-wave check (docs/layer_stability.md §10-12).
+
 Lengths in h∞, times in h∞/sqrt(g h∞), velocities in sqrt(g h∞): the mesh is the front's
 (`TwoPhaseSettings`, uniform columns dx, rows 1/nz, no bed rows), its ε of (C) the front's
 (cls_eps cells along n), its c the Fr 0.5 case's (only the speed scale).
@@ -39,8 +45,8 @@ import numpy as np
 from mpi4py import MPI
 
 from continuum.errors import ParameterError, require_positive
-from continuum.physics.twophase import (capsule_distance, capsule_flow, wedge_flow, wedge_height,
-                                        windowed_normal_flux)
+from continuum.physics.twophase import (capsule_distance, capsule_flow, packet_flow, packet_height,
+                                        packet_surface, wedge_flow, wedge_height, windowed_normal_flux)
 
 
 @dataclass(frozen=True)
@@ -259,4 +265,150 @@ def run_wedge(p: FrozenWedge, comm=MPI.COMM_WORLD, every: float = 1.0, log=None)
     speed = np.polyfit(H[late, 0], H[late, 1], 1)[0] / tp.c
     return {"nz": p.nz, "dx": p.dx_cells / p.nz, "dz": 1.0 / p.nz, "contact_speed": float(speed),
             "contact_start": float(H[0, 1]), "contact_end": float(H[-1, 1]),
+            "R_psi_end": complex(R_psi[-1]), "R_flow_end": complex(R_flow[-1]),
+            "gain": float(np.mean(np.abs(R_flow[late] / R_psi[late]))),
+            "psi_damping_rate": float(-np.polyfit(H[late, 0], np.log(np.abs(R_psi[late])), 1)[0]),
+            "psi_speed_error_relative": float(np.polyfit(H[late, 0], np.unwrap(np.angle(R_psi[late])) / p.k, 1)[0] / p.speed),
+            "volume_defect": tp.volume() / tp.V_target - 1.0, "history": H}
+
+
+@dataclass(frozen=True)
+class FrozenPacket:
+    """A travelling wave packet under a frozen flow (`physics.twophase.packet_flow`): the front
+    frame's Bagnold layer (mean ``u_mean``, the frame moving at it, so the bed at -u_mean and the
+    surface at +2/3 u_mean) with η = a exp(-((x' - x0)/W)²) cos(k (x' - x0)), x' = x - C t.
+    Defaults: the forced-wave check's Fr 1 body (ū = sqrt(cos 27°) in sqrt(g h∞)), its ω = 1.2
+    wave at the theory's k and C = ω/Re k, on its upstream cells (dx 0.5, rows 0.1) and step.
+    ``velocity_time``: the flow of the step's end ("new", as the coupled step advects ψ with
+    U^{n+1}) or of its middle ("mid")."""
+
+    nz: int = 10
+    dx: float = 0.5
+    dt: float = 0.05
+    t_end: float = 15.0
+    amplitude: float = 0.002    # the forced waves' (A = 0.003 of the flux: ~0.002 h∞); the gain is
+                                # 1.23 here, 1.22 / 1.19 / 1.15 at a = 0.005 / 0.01 / 0.02 (the
+                                # crossing is nonlinear in the displacement across a row)
+    k: float = 1.1547
+    speed: float = 1.2 / 1.1547
+    x0: float = -25.0
+    width: float = 8.0
+    u_mean: float = math.sqrt(math.cos(math.radians(27.0)))
+    velocity_time: str = "new"
+    cls_eps: float = 0.5
+    contour: str = "linear"     # `TwoPhaseSettings.contour`
+    length_up: float = 45.0
+    length_down: float = 32.0
+    height: float = 1.5
+    z_min: float = 0.7          # the contour's points measured: the surface's, above this
+
+    def __post_init__(self):
+        if not isinstance(self.nz, int) or self.nz < 4:
+            raise ParameterError("nz", self.nz, "integers >= 4")
+        for name in ("dx", "dt", "t_end", "amplitude", "k", "width", "u_mean", "cls_eps",
+                     "length_up", "length_down"):
+            require_positive(name, getattr(self, name))
+        if not self.amplitude < 0.2:
+            raise ParameterError("amplitude", self.amplitude, "(0, 0.2) h_inf (a linear wave)")
+        if self.velocity_time not in ("new", "mid"):
+            raise ParameterError("velocity_time", self.velocity_time, "new or mid")
+        lo = -self.length_up + 2.5 * self.width
+        hi = self.length_down - 2.5 * self.width - self.speed * self.t_end
+        if not lo <= self.x0 <= hi:
+            raise ParameterError("x0", self.x0, f"[{lo:g}, {hi:g}] h_inf (the packet 2.5 W clear of "
+                                 "both ends over the run)")
+        if not 0.0 < self.dt <= self.t_end:
+            raise ParameterError("dt", self.dt, f"(0, t_end = {self.t_end:g}]")
+
+    @property
+    def packet(self) -> tuple:
+        return (self.amplitude, self.k, self.speed, self.x0, self.width)
+
+    def profile(self, z):
+        """The layer's velocity relative to the mesh: Bagnold minus its mean, constant above z = 1."""
+        s = np.clip(1.0 - np.asarray(z, dtype=float), 0.0, None)
+        return self.u_mean * ((5.0 / 3.0) * (1.0 - s ** 1.5) - 1.0)
+
+
+def packet_response(P: np.ndarray, t: float, p: FrozenPacket) -> complex:
+    """R = A_c/A_e: the contour's complex amplitude on the packet's carrier, Σ L η e^{-ik(x' - x0)}
+    env over the surface's contour segments (rows (ξ, z, ·, length) of
+    `contour_normal_velocity`'s profile, z > z_min, within 2.5 W of the packet's centre), η = 1 - 1/z
+    (the exact surface's inverse), over the same sum of the exact η at the same points. |R| < 1:
+    the scheme damped the wave; arg R/k: the contour's advance along x' (> 0: ahead)."""
+    a, k, C, x0, W = p.packet
+    xs = P[:, 0] - C * t - x0
+    keep = (P[:, 1] > p.z_min) & (np.abs(xs) < 2.5 * W)
+    if not keep.any():
+        return complex("nan")
+    xs, z, L = xs[keep], P[keep, 1], P[keep, 3]
+    weight = L * np.exp(-(xs / W) ** 2) * np.exp(-1j * k * xs)
+    exact = packet_height(P[keep, 0], t, *p.packet)[0]
+    return complex(np.sum(weight * (1.0 - 1.0 / z)) / np.sum(weight * exact))
+
+
+def packet_column_response(xi: np.ndarray, h: np.ndarray, t: float, p: FrozenPacket) -> complex:
+    """`packet_response` of a column depth h(ξ) (uniform columns): Σ (h - 1) env e^{-ik(x' - x0)}
+    over Σ (z_s - 1) env e^{-ik(x' - x0)}, z_s the exact surface at the same ξ."""
+    a, k, C, x0, W = p.packet
+    xs = xi - C * t - x0
+    keep = np.abs(xs) < 2.5 * W
+    weight = np.exp(-(xs[keep] / W) ** 2) * np.exp(-1j * k * xs[keep])
+    exact = packet_surface(xi[keep], t, *p.packet) - 1.0
+    return complex(np.sum(weight * (h[keep] - 1.0)) / np.sum(weight * exact))
+
+
+def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=None) -> dict:
+    """March the conservative interface under the packet's flow from the exact surface; returns
+    R(t) (`packet_response`), the largest |z_c - z_s| over the measured contour, and the fits
+    over the run's second half: the damping rate γ = -d ln|R|/dt and the contour's speed error
+    d(arg R/k)/dt, also relative to C (collective; the same dict on every rank)."""
+    def velocity(t):
+        return lambda x, c: packet_flow(x[0], x[1], t, *p.packet, p.profile)
+
+    tp = _frozen_front(p, p.dx, velocity(0.0), lambda x: packet_surface(x[0], 0.0, *p.packet) - x[1],
+                       comm, cls_eps=p.cls_eps, contour=p.contour)
+
+    def measure():
+        P = tp.contour_normal_velocity(profile=True)["profile"]
+        R = packet_response(P, tp.t, p)
+        a, k, C, x0, W = p.packet
+        near = (P[:, 1] > p.z_min) & (np.abs(P[:, 0] - C * tp.t - x0) < 2.5 * W)
+        err = np.abs(P[near, 1] - packet_surface(P[near, 0], tp.t, *p.packet))
+        col = tp.columns()
+        Rp = packet_column_response(col["xi"], col["h"], tp.t, p)
+        Rf = packet_column_response(col["xi"], col["h_flow"], tp.t, p)
+        return (tp.t, R.real, R.imag, float(err.max()) if err.size else float("nan"),
+                Rp.real, Rp.imag, Rf.real, Rf.imag)
+
+    n_steps = int(math.ceil(p.t_end / p.dt - 1e-9))
+    k_every = max(1, int(round(every / p.dt)))
+    hist = [measure()]
+    for n in range(1, n_steps + 1):
+        dt = min(p.dt, p.t_end - tp.t)
+        t_flow = tp.t + (dt if p.velocity_time == "new" else 0.5 * dt)
+        tp.set_flow(lambda x, _t=t_flow: np.vstack(packet_flow(x[0], x[1], _t, *p.packet, p.profile)))
+        tp.interface_step(dt)
+        tp.accept(dt, n)
+        if n % k_every == 0 or n == n_steps:
+            hist.append(measure())
+            if log is not None:
+                t, rr, ri, e = hist[-1][:4]
+                log(f"packet nz {p.nz} dx {p.dx:g} t {t:.2f} |R| {abs(complex(rr, ri)):.5f} "
+                    f"arg R {math.atan2(ri, rr):+.5f} max|dz| {e:.2e} R_psi {complex(*hist[-1][4:6]):.5f} "
+                    f"R_flow {complex(*hist[-1][6:8]):.5f}")
+    H = np.array(hist)
+    R = H[:, 1] + 1j * H[:, 2]
+    R_psi, R_flow = H[:, 4] + 1j * H[:, 5], H[:, 6] + 1j * H[:, 7]
+    late = H[:, 0] >= 0.5 * p.t_end
+    gamma = -np.polyfit(H[late, 0], np.log(np.abs(R[late])), 1)[0]
+    drift = np.polyfit(H[late, 0], np.unwrap(np.angle(R[late])) / p.k, 1)[0]
+    return {"nz": p.nz, "dx": p.dx, "dt": p.dt, "k": p.k, "speed": p.speed, "amplitude": p.amplitude,
+            "velocity_time": p.velocity_time, "R_end": complex(R[-1]), "abs_R_end": float(abs(R[-1])),
+            "damping_rate": float(gamma), "speed_error": float(drift),
+            "speed_error_relative": float(drift / p.speed), "max_dz": float(np.nanmax(H[:, 3])),
+            "R_psi_end": complex(R_psi[-1]), "R_flow_end": complex(R_flow[-1]),
+            "gain": float(np.mean(np.abs(R_flow[late] / R_psi[late]))),
+            "psi_damping_rate": float(-np.polyfit(H[late, 0], np.log(np.abs(R_psi[late])), 1)[0]),
+            "psi_speed_error_relative": float(np.polyfit(H[late, 0], np.unwrap(np.angle(R_psi[late])) / p.k, 1)[0] / p.speed),
             "volume_defect": tp.volume() / tp.V_target - 1.0, "history": H}

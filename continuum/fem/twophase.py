@@ -208,6 +208,12 @@ class TwoPhaseSettings:
                                  # (ρ sqrt(g h∞³) units; D the air escape's divergence): Taylor-Hood
                                  # keeps ∇·u = 0 only weakly, and in the cells the interface
                                  # crosses, where η jumps by 1e3, ∇·u is O(1) pointwise
+    contour: str = "linear"      # the conservative interface's surface: "linear", the ψ = 1/2 contour
+                                 # of ψ's Q1 interpolant; "logit", that of ln(ψ/(1 - ψ)), the
+                                 # equilibrium profile's distance, so that the contour is the
+                                 # profile's centre within a row. The linear one moves 1.2-1.3
+                                 # times as far as the grain volume when a flat surface on a row of
+                                 # nodes is displaced (docs/layer_stability.md §12)
     inflow_wave: tuple = ()      # ((a, ω), ...): the inflow's lab-frame velocity times
                                  # 1 + Σ a sin(ω t) (ψ's inflow, the depth, kept): a flux forcing
                                  # at the frequencies ω (sqrt(g h∞)/h∞) whose spatial response
@@ -251,6 +257,8 @@ class TwoPhaseSettings:
                                  "0 with slip_ramp (the zone's bed speed is prescribed)")
         if not (self.reinit_keep_contact >= 0 and math.isfinite(self.reinit_keep_contact)):
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact, "[0, inf) h_inf")
+        if self.contour not in ("linear", "logit"):
+            raise ParameterError("contour", self.contour, "linear or logit")
         if self.interface not in ("levelset", "conservative"):
             raise ParameterError("interface", self.interface, "levelset or conservative")
         if self.inflow_psi not in ("sharp", "tanh"):
@@ -986,11 +994,22 @@ class TwoPhaseFront:
         cap = self.s.cls_band if self.conservative else self.s.phi_cap
         return np.sign(f) * np.minimum(dist, cap)
 
+    def contour_field(self) -> np.ndarray:
+        """The nodal field whose zero contour is the conservative interface's surface
+        (``contour``): ψ - 1/2, or ln(ψ/(1 - ψ)) with ψ clipped to [1e-12, 1 - 1e-12]; the
+        same sign everywhere, so the same cut cells, but where the latter's contour is the
+        equilibrium profile 1/(1 + e^{-d/ε})'s centre d = 0 wherever the cell lies."""
+        psi = self.psi.x.array
+        if self.s.contour == "linear":
+            return psi - 0.5
+        c = np.clip(psi, 1e-12, 1.0 - 1e-12)
+        return np.log(c / (1.0 - c))
+
     def reinitialise(self):
         """φ ← signed distance to its zero contour (sign kept); with the conservative interface,
         to the ψ = 1/2 contour (ψ unchanged)."""
         if self.conservative:
-            self.phi.x.array[:] = self.signed_distance(self.psi.x.array - 0.5)
+            self.phi.x.array[:] = self.signed_distance(self.contour_field())
             self.phi.x.scatter_forward()
             return
         xyz = self._q1_geometry()[0]
@@ -1313,7 +1332,7 @@ class TwoPhaseFront:
         xyz, cells = self._q1_geometry()
         dg = compat.cell_dofs(D0)[:len(cells), 0]
         mean = np.abs(div[dg] / vol[dg]) / self.c
-        f = ((self.psi.x.array - 0.5) if self.conservative else self.phi.x.array)[cells]
+        f = (self.contour_field() if self.conservative else self.phi.x.array)[cells]
         cut = (f.min(axis=1) < 0.0) & (f.max(axis=1) >= 0.0)
         out = {}
         for name, sel in (("cut", cut), ("rest", ~cut)):
@@ -1336,7 +1355,7 @@ class TwoPhaseFront:
         line), with its point. ``profile``: also every segment's (ξ, z, u·n/c, length), all
         ranks', ordered by ξ (``profile``, an (N, 4) array)."""
         xyz, cells = self._q1_geometry()
-        f = (self.psi.x.array - 0.5) if self.conservative else self.phi.x.array
+        f = self.contour_field() if self.conservative else self.phi.x.array
         fc = f[cells]
         cut = np.nonzero((fc.min(axis=1) < 0.0) & (fc.max(axis=1) >= 0.0))[0]
         mids, normals, owners, lengths = [], [], [], []

@@ -87,6 +87,19 @@ class BaseFlow:
     eta0: Callable        # secant viscosity T0/u0'
     mean_velocity: float
     c_k: float            # kinematic-wave speed d q0/dh
+    surface_gain: float = 1.0   # G: the stress conditions see the surface at G η_s while the
+                                # kinematic condition moves η_s (1: the exact problem; the
+                                # diffuse-interface FEM's contour moves ~1.23 times as far as its
+                                # grain volume, docs/layer_stability.md §12). Set it with
+                                # `with_surface_gain`
+
+
+def with_surface_gain(base: BaseFlow, gain: float) -> BaseFlow:
+    """`base` whose surface conditions (tangential δT = tan θ G η_s, normal δp + 2ik η_0 u = G η_s)
+    see G times the kinematic displacement η_s: a model of a discretisation whose interface, as
+    the flow sees it, moves G times as far as the volume it encloses."""
+    import dataclasses
+    return dataclasses.replace(base, surface_gain=require_positive("gain", gain))
 
 
 def newtonian_base(nu_v: float, tan_theta: float) -> BaseFlow:
@@ -232,8 +245,8 @@ def _rows_operators(base: BaseFlow, k: complex, rows: Rows) -> tuple[np.ndarray,
         A[np.ix_(pi, U + idx)] += (Q * ik * w) @ N.T
         A[np.ix_(pi, W + idx)] += (Q * w) @ dz.T
     top = nn - 1
-    A[U + top, H] += base.tan_theta
-    A[W + top, H] += -1.0
+    A[U + top, H] += base.tan_theta * base.surface_gain
+    A[W + top, H] += -base.surface_gain
     for r0 in (U, W):                                   # u = w = 0 at the bed
         A[r0, :] = 0.0
         B[r0, :] = 0.0
@@ -293,12 +306,12 @@ def operators(base: BaseFlow, k: complex, n: int | Rows = 40) -> tuple[np.ndarra
     A[r, U] = -al[is_] * D[is_]
     A[r, N1 + is_] = ik * et[is_]
     A[r, 2 * N1 + is_] = b[is_]
-    A[r, H] = -t
+    A[r, H] = -t * base.surface_gain
     r = N1 + is_                                        # normal stress: δp + 2ik η0 u = η_s
     clear(r)
     A[r, 2 * N1 + is_] = 1.0
     A[r, is_] = 2 * ik * e0[is_]
-    A[r, H] = -1.0
+    A[r, H] = -base.surface_gain
     r = 2 * N1 + ib                                     # w(bed) = 0 (replaces continuity)
     clear(r)
     A[r, N1 + ib] = 1.0

@@ -705,3 +705,49 @@ def wedge_flow(x, z, a: float, xc: float, speed: float):
     s = (x - a) / (xc - a)
     dH = np.where((s > 0.0) & (s < 1.0), -2.0 * s / (xc - a), 0.0)
     return speed * (2.0 * z - wedge_height(x, a, xc)), speed * z * dH
+
+
+def packet_height(x, t: float, amplitude: float, k: float, speed: float, x0: float, width: float):
+    """η(x, t) = a exp(-((x' - x0)/W)²) cos(k (x' - x0)) and ∂η/∂x', x' = x - C t: a Gaussian
+    packet of surface waves travelling at C (`packet_flow`). Returns (η, η')."""
+    s = (np.asarray(x, dtype=float) - speed * t - x0) / width
+    env = amplitude * np.exp(-s * s)
+    kx = k * s * width
+    return env * np.cos(kx), env * (-2.0 * s / width * np.cos(kx) - k * np.sin(kx))
+
+
+def packet_surface(x, t: float, amplitude: float, k: float, speed: float, x0: float, width: float):
+    """The exact interface of `packet_flow`: z_s = 1/(1 - η(x, t))."""
+    return 1.0 / (1.0 - packet_height(x, t, amplitude, k, speed, x0, width)[0])
+
+
+def packet_flow(x, z, t: float, amplitude: float, k: float, speed: float, x0: float, width: float,
+                profile):
+    """A divergence-free flow that carries a layer's surface as a wave packet travelling at C
+    relative to the mesh, exactly: in the packet's frame x' = x - C t the flow is steady with
+    stream function Ψ = G(Φ), Φ = z (1 - η(x')), so every level set of Φ is a streamline, the
+    bed (Φ = 0) among them, and the surface Φ = 1 (`packet_surface`) is material; in the mesh's
+    frame
+
+        u = G'(Φ) (1 - η) + C,    w = G'(Φ) z η',    G'(s) = U(s) - C,
+
+    with U the flat layer's velocity profile relative to the mesh (``profile``, a callable of
+    z; it is the flow where η = 0). ∇·u = 0 and D(Φ)/Dt = 0 for every η (tested by finite
+    differences). Returns (u, w)."""
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    eta, deta = packet_height(x, t, amplitude, k, speed, x0, width)
+    phi = z * (1.0 - eta)
+    g = profile(phi) - speed
+    return g * (1.0 - eta) + speed, g * z * deta
+
+
+def contour_gain(eps_over_row: float) -> float:
+    """How far the ψ = 1/2 crossing of the linear interpolant moves when a logistic profile
+    ψ = 1/(1 + e^{-d/ε}) centred on a row of nodes (spacing h) is displaced by a small δ across
+    the rows: G = (h/(4ε)) / (1/2 - σ(-h/ε)), σ the logistic (1.313 at ε = h/2, the fronts'
+    cls_eps; → 1 as ε/h → ∞). The grain volume moves by δ, the contour by G δ; mid-row the
+    slope is below 1, so G averages to 1 over the positions (docs/layer_stability.md §12)."""
+    r = float(eps_over_row)
+    if not (math.isfinite(r) and r > 0.0):
+        raise ParameterError("eps_over_row", eps_over_row, "(0, inf)")
+    return (0.25 / r) / (0.5 - 1.0 / (1.0 + math.exp(1.0 / r)))
