@@ -136,3 +136,26 @@ def test_the_flat_surfaces_contour_moves_1_23_times_as_far_as_its_grain_volume()
         FrozenPacket(x0=0.0)
     with pytest.raises(ParameterError, match="amplitude"):
         FrozenPacket(amplitude=0.3)
+
+
+def test_interface_packet_script_writes_the_gain_and_the_theory_with_it(tmp_path):
+    """validation/interface_packet.py on one short case: its files, the gain, and the theory's k
+    with that gain against the FEM's forced k; bad input: one line, exit 2."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("interface_packet", os.path.join(REPO, "validation", "interface_packet.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "ip"
+    assert mod.main(["--cases", "0.5:1.2", "--t-end", "0.5", "--out", str(out)]) == 0
+    for f in ("packet.csv", "history.csv", "interface_packet.png", "summary.json"):
+        assert (out / f).exists()
+    s = json.load(open(out / "summary.json"))
+    assert 1.22 < s["gain_median"] < 1.25 and s["rows"][0]["contour"] == "linear"
+    t = s["theory"]["2"]
+    assert t["fem_vs_theory"][0] < -0.07 and abs(t["fem_vs_theory_gain"][0]) < 0.02
+    assert abs(t["fem_vs_theory_gain"][1]) < 0.06 < abs(t["fem_vs_theory"][1])
+    for bad, name in ((["--cases", "0.5"], "cases"), (["--contour", "cubic"], "contour"),
+                      (["--cases", "0.5:-1"], "omega")):
+        r = subprocess.run([sys.executable, os.path.join(REPO, "validation", "interface_packet.py"), *bad,
+                            "--out", str(tmp_path / "bad")], capture_output=True, text=True)
+        assert r.returncode == 2 and name in r.stderr and "Traceback" not in r.stderr

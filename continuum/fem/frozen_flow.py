@@ -267,8 +267,8 @@ def run_wedge(p: FrozenWedge, comm=MPI.COMM_WORLD, every: float = 1.0, log=None)
             "contact_start": float(H[0, 1]), "contact_end": float(H[-1, 1]),
             "R_psi_end": complex(R_psi[-1]), "R_flow_end": complex(R_flow[-1]),
             "gain": float(np.mean(np.abs(R_flow[late] / R_psi[late]))),
-            "psi_damping_rate": float(-np.polyfit(H[late, 0], np.log(np.abs(R_psi[late])), 1)[0]),
-            "psi_speed_error_relative": float(np.polyfit(H[late, 0], np.unwrap(np.angle(R_psi[late])) / p.k, 1)[0] / p.speed),
+            "psi_damping_rate": -slope(np.log(np.abs(R_psi))),
+            "psi_speed_error_relative": slope(np.unwrap(np.angle(R_psi)) / p.k) / p.speed,
             "volume_defect": tp.volume() / tp.V_target - 1.0, "history": H}
 
 
@@ -401,14 +401,19 @@ def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=Non
     R = H[:, 1] + 1j * H[:, 2]
     R_psi, R_flow = H[:, 4] + 1j * H[:, 5], H[:, 6] + 1j * H[:, 7]
     late = H[:, 0] >= 0.5 * p.t_end
-    gamma = -np.polyfit(H[late, 0], np.log(np.abs(R[late])), 1)[0]
-    drift = np.polyfit(H[late, 0], np.unwrap(np.angle(R[late])) / p.k, 1)[0]
+
+    def slope(y):       # over the run's second half (nan with fewer than 3 samples there); the
+        # responses oscillate by a few % over ~6 time units, so short windows read that
+        return float(np.polyfit(H[late, 0], y[late], 1)[0]) if late.sum() >= 3 else float("nan")
+
+    gamma = -slope(np.log(np.abs(R)))
+    drift = slope(np.unwrap(np.angle(R)) / p.k)
     return {"nz": p.nz, "dx": p.dx, "dt": p.dt, "k": p.k, "speed": p.speed, "amplitude": p.amplitude,
             "velocity_time": p.velocity_time, "R_end": complex(R[-1]), "abs_R_end": float(abs(R[-1])),
             "damping_rate": float(gamma), "speed_error": float(drift),
             "speed_error_relative": float(drift / p.speed), "max_dz": float(np.nanmax(H[:, 3])),
             "R_psi_end": complex(R_psi[-1]), "R_flow_end": complex(R_flow[-1]),
             "gain": float(np.mean(np.abs(R_flow[late] / R_psi[late]))),
-            "psi_damping_rate": float(-np.polyfit(H[late, 0], np.log(np.abs(R_psi[late])), 1)[0]),
-            "psi_speed_error_relative": float(np.polyfit(H[late, 0], np.unwrap(np.angle(R_psi[late])) / p.k, 1)[0] / p.speed),
+            "psi_damping_rate": -slope(np.log(np.abs(R_psi))),
+            "psi_speed_error_relative": slope(np.unwrap(np.angle(R_psi)) / p.k) / p.speed,
             "volume_defect": tp.volume() / tp.V_target - 1.0, "history": H}
