@@ -265,10 +265,6 @@ def run_wedge(p: FrozenWedge, comm=MPI.COMM_WORLD, every: float = 1.0, log=None)
     speed = np.polyfit(H[late, 0], H[late, 1], 1)[0] / tp.c
     return {"nz": p.nz, "dx": p.dx_cells / p.nz, "dz": 1.0 / p.nz, "contact_speed": float(speed),
             "contact_start": float(H[0, 1]), "contact_end": float(H[-1, 1]),
-            "R_psi_end": complex(R_psi[-1]), "R_flow_end": complex(R_flow[-1]),
-            "gain": float(np.mean(np.abs(R_flow[late] / R_psi[late]))),
-            "psi_damping_rate": -slope(np.log(np.abs(R_psi))),
-            "psi_speed_error_relative": slope(np.unwrap(np.angle(R_psi)) / p.k) / p.speed,
             "volume_defect": tp.volume() / tp.V_target - 1.0, "history": H}
 
 
