@@ -606,5 +606,15 @@ def test_contour_gain_is_the_linear_crossing_of_a_displaced_sampled_logistic(r):
         assert zc / d == pytest.approx(contour_gain(r), rel=1e-5)
     assert contour_gain(0.5) == pytest.approx(1.3130, abs=1e-4)
     assert contour_gain(r) > contour_gain(2 * r) > 1.0
+    # off the row: continuous at 0, below 1 mid-row (0.851 at ε = h/2), and 1 on average over
+    # the offsets, since the crossing gains one row per row
+    offsets = np.linspace(0.0, 1.0, 401)[:-1]
+    g = np.array([contour_gain(r, f) for f in offsets])
+    assert g.mean() == pytest.approx(1.0, abs=1e-5)
+    assert contour_gain(r, 1e-4) == pytest.approx(contour_gain(r), rel=1e-3)
+    assert g.min() == pytest.approx(contour_gain(r, 0.5), rel=1e-9)
+    assert g.min() < 1.0 < g.max()
     with pytest.raises(ParameterError, match="eps_over_row"):
         contour_gain(0.0)
+    with pytest.raises(ParameterError, match="offset"):
+        contour_gain(0.5, 1.0)

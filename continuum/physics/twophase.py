@@ -741,13 +741,30 @@ def packet_flow(x, z, t: float, amplitude: float, k: float, speed: float, x0: fl
     return g * (1.0 - eta) + speed, g * z * deta
 
 
-def contour_gain(eps_over_row: float) -> float:
+def _linear_crossing(eps_over_row: float, centre: float) -> float:
+    """The ψ = 1/2 crossing (in rows) of the linear interpolant of ψ = 1/(1 + e^{(z - centre)/ε})
+    sampled at z = 0, ±1, ±2, ... rows (the grains below)."""
+    j = math.floor(centre)
+    a = 1.0 / (1.0 + math.exp((j - centre) / eps_over_row))
+    b = 1.0 / (1.0 + math.exp((j + 1 - centre) / eps_over_row))
+    return j + (a - 0.5) / (a - b)
+
+
+def contour_gain(eps_over_row: float, offset: float = 0.0) -> float:
     """How far the ψ = 1/2 crossing of the linear interpolant moves when a logistic profile
-    ψ = 1/(1 + e^{-d/ε}) centred on a row of nodes (spacing h) is displaced by a small δ across
-    the rows: G = (h/(4ε)) / (1/2 - σ(-h/ε)), σ the logistic (1.313 at ε = h/2, the fronts'
-    cls_eps; → 1 as ε/h → ∞). The grain volume moves by δ, the contour by G δ; mid-row the
-    slope is below 1, so G averages to 1 over the positions (docs/layer_stability.md §12)."""
+    ψ = 1/(1 + e^{-d/ε}) centred ``offset`` rows above a row of nodes (spacing h) is displaced
+    by a small δ across the rows. On the row (offset 0): G = (h/(4ε)) / (1/2 - σ(-h/ε)), σ the
+    logistic (1.313 at ε = h/2, the fronts' cls_eps; → 1 as ε/h → ∞); elsewhere by a central
+    difference of the crossing (0.851 mid-row at ε = h/2). The grain volume moves by δ, the
+    contour by G δ, and G averages to 1 over the offsets (the crossing gains a row per row;
+    docs/layer_stability.md §12)."""
     r = float(eps_over_row)
     if not (math.isfinite(r) and r > 0.0):
         raise ParameterError("eps_over_row", eps_over_row, "(0, inf)")
-    return (0.25 / r) / (0.5 - 1.0 / (1.0 + math.exp(1.0 / r)))
+    f = float(offset)
+    if not (math.isfinite(f) and 0.0 <= f < 1.0):
+        raise ParameterError("offset", offset, "[0, 1) rows")
+    if f == 0.0:
+        return (0.25 / r) / (0.5 - 1.0 / (1.0 + math.exp(1.0 / r)))
+    h = 1e-6 * min(f, 1.0 - f, 1e-2)
+    return (_linear_crossing(r, f + h) - _linear_crossing(r, f - h)) / (2.0 * h)
