@@ -117,21 +117,28 @@ def test_the_flat_surfaces_contour_moves_1_23_times_as_far_as_its_grain_volume()
     follows, moves 1.232 times as far as ψ's column volume (the same 1.232-1.235 at dx 0.5,
     0.25, 0.125 and k 1.15-2.69, measured), because the surface lies on a row of nodes, where
     linear interpolation across a profile half a row wide overshoots (1.31 for a sampled
-    logistic, `physics.twophase.contour_gain`). The logit contour undershoots (0.918). The
+    logistic, `physics.twophase.contour_gain`). The logit contour undershoots (0.918); their
+    blend with β = 0.68 (`TwoPhaseSettings.contour = "blend"`) moves as the grains do. The
     transport itself keeps the packet: ψ's column volume is the exact surface's to 6% here (over
     t = 0-10 it oscillates within 4% in amplitude and 0.06 rad in phase, with no trend;
     docs/layer_stability.md §12)."""
     lin = run_packet(FrozenPacket(t_end=1.0), every=0.25)
     logit = run_packet(FrozenPacket(t_end=1.0, contour="logit"), every=0.25)
+    blend = run_packet(FrozenPacket(t_end=1.0, contour="blend"), every=0.25)
     assert 1.22 < lin["gain"] < 1.25
     assert 0.9 < logit["gain"] < 0.94
-    for r in (lin, logit):
+    # the blend 0.32 × 4(ψ - 1/2) + 0.68 ln(ψ/(1 - ψ)), from the two gains (1/G linear in β):
+    # 1.0005 measured
+    assert abs(blend["gain"] - 1.0) < 5e-3
+    for r in (lin, logit, blend):
         assert 0.94 < abs(r["R_psi_end"]) < 1.0 and abs(np.angle(r["R_psi_end"])) < 0.03
         assert abs(r["volume_defect"]) < 1e-12
     # the flow sees the contour: H(φ)'s column depth and the contour's points agree
     assert abs(lin["R_flow_end"] - lin["R_end"]) < 2e-3
     with pytest.raises(ParameterError, match="contour"):
         run_packet(FrozenPacket(t_end=0.1, contour="cubic"))
+    with pytest.raises(ParameterError, match="contour_blend"):
+        run_packet(FrozenPacket(t_end=0.1, contour="blend", contour_blend=2.0))
     with pytest.raises(ParameterError, match="x0"):
         FrozenPacket(x0=0.0)
     with pytest.raises(ParameterError, match="amplitude"):

@@ -293,6 +293,7 @@ class FrozenPacket:
     velocity_time: str = "new"
     cls_eps: float = 0.5
     contour: str = "linear"     # `TwoPhaseSettings.contour`
+    contour_blend: float = 0.68
     length_up: float = 45.0
     length_down: float = 32.0
     height: float = 1.5
@@ -363,7 +364,7 @@ def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=Non
         return lambda x, c: packet_flow(x[0], x[1], t, *p.packet, p.profile)
 
     tp = _frozen_front(p, p.dx, velocity(0.0), lambda x: packet_surface(x[0], 0.0, *p.packet) - x[1],
-                       comm, cls_eps=p.cls_eps, contour=p.contour)
+                       comm, cls_eps=p.cls_eps, contour=p.contour, contour_blend=p.contour_blend)
 
     def measure():
         P = tp.contour_normal_velocity(profile=True)["profile"]

@@ -213,7 +213,11 @@ class TwoPhaseSettings:
                                  # equilibrium profile's distance, so that the contour is the
                                  # profile's centre within a row. The linear one moves 1.2-1.3
                                  # times as far as the grain volume when a flat surface on a row of
-                                 # nodes is displaced (docs/layer_stability.md §12)
+                                 # nodes is displaced (docs/layer_stability.md §12); "blend",
+                                 # that of (1 - β) 4 (ψ - 1/2) + β ln(ψ/(1 - ψ)), β = contour_blend
+    contour_blend: float = 0.68  # β of the "blend" contour: 0.68 moves the contour as far as the
+                                 # grain volume on a flat surface at a row (gain 1.0005 measured; the
+                                 # linear contour 1.23, the logit one 0.92); off the rows untested
     inflow_wave: tuple = ()      # ((a, ω), ...): the inflow's lab-frame velocity times
                                  # 1 + Σ a sin(ω t) (ψ's inflow, the depth, kept): a flux forcing
                                  # at the frequencies ω (sqrt(g h∞)/h∞) whose spatial response
@@ -257,8 +261,10 @@ class TwoPhaseSettings:
                                  "0 with slip_ramp (the zone's bed speed is prescribed)")
         if not (self.reinit_keep_contact >= 0 and math.isfinite(self.reinit_keep_contact)):
             raise ParameterError("reinit_keep_contact", self.reinit_keep_contact, "[0, inf) h_inf")
-        if self.contour not in ("linear", "logit"):
-            raise ParameterError("contour", self.contour, "linear or logit")
+        if self.contour not in ("linear", "logit", "blend"):
+            raise ParameterError("contour", self.contour, "linear, logit or blend")
+        if not (isinstance(self.contour_blend, (int, float)) and 0.0 <= self.contour_blend <= 1.0):
+            raise ParameterError("contour_blend", self.contour_blend, "[0, 1]")
         if self.interface not in ("levelset", "conservative"):
             raise ParameterError("interface", self.interface, "levelset or conservative")
         if self.inflow_psi not in ("sharp", "tanh"):
@@ -996,14 +1002,18 @@ class TwoPhaseFront:
 
     def contour_field(self) -> np.ndarray:
         """The nodal field whose zero contour is the conservative interface's surface
-        (``contour``): ψ - 1/2, or ln(ψ/(1 - ψ)) with ψ clipped to [1e-12, 1 - 1e-12]; the
-        same sign everywhere, so the same cut cells, but where the latter's contour is the
-        equilibrium profile 1/(1 + e^{-d/ε})'s centre d = 0 wherever the cell lies."""
+        (``contour``): ψ - 1/2, or ln(ψ/(1 - ψ)) with ψ clipped to [1e-12, 1 - 1e-12], or a
+        blend of the two; the same sign everywhere, so the same cut cells, but the logit's
+        contour is a logistic profile 1/(1 + e^{-d/ε})'s centre d = 0 wherever the cell lies."""
         psi = self.psi.x.array
         if self.s.contour == "linear":
             return psi - 0.5
         c = np.clip(psi, 1e-12, 1.0 - 1e-12)
-        return np.log(c / (1.0 - c))
+        logit = np.log(c / (1.0 - c))
+        if self.s.contour == "logit":
+            return logit
+        b = self.s.contour_blend        # both parts have slope 4 at ψ = 1/2: the blend moves the
+        return (1.0 - b) * 4.0 * (psi - 0.5) + b * logit   # crossing between their gains
 
     def reinitialise(self):
         """φ ← signed distance to its zero contour (sign kept); with the conservative interface,
