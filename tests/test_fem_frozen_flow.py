@@ -130,6 +130,11 @@ def test_the_flat_surfaces_contour_moves_1_23_times_as_far_as_its_grain_volume()
     # the blend 0.32 × 4(ψ - 1/2) + 0.68 ln(ψ/(1 - ψ)), from the two gains (1/G linear in β):
     # 1.0005 measured
     assert abs(blend["gain"] - 1.0) < 5e-3
+    # mid-row (the layer 1.05 deep) the linear contour undershoots (0.888) and the blend holds
+    # (0.9976): measured at offsets 0, 1/4, 1/2, 3/4 of a row, 1.0005 / 1.0013 / 0.9976 / 1.0013
+    mid_lin = run_packet(FrozenPacket(t_end=1.0, depth=1.05), every=0.25)
+    mid_blend = run_packet(FrozenPacket(t_end=1.0, depth=1.05, contour="blend"), every=0.25)
+    assert 0.87 < mid_lin["gain"] < 0.9 and abs(mid_blend["gain"] - 1.0) < 5e-3
     for r in (lin, logit, blend):
         assert 0.94 < abs(r["R_psi_end"]) < 1.0 and abs(np.angle(r["R_psi_end"])) < 0.03
         assert abs(r["volume_defect"]) < 1e-12
@@ -143,6 +148,8 @@ def test_the_flat_surfaces_contour_moves_1_23_times_as_far_as_its_grain_volume()
         FrozenPacket(x0=0.0)
     with pytest.raises(ParameterError, match="amplitude"):
         FrozenPacket(amplitude=0.3)
+    with pytest.raises(ParameterError, match="depth"):
+        FrozenPacket(depth=1.2)
 
 
 def test_interface_packet_script_writes_the_gain_and_the_theory_with_it(tmp_path):

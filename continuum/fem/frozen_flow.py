@@ -298,6 +298,10 @@ class FrozenPacket:
     length_down: float = 32.0
     height: float = 1.5
     z_min: float = 0.7          # the contour's points measured: the surface's, above this
+    depth: float = 1.0          # the layer's depth D (h∞): 1, its surface on a row of nodes (the
+                                # fronts' body); 1 + f/nz puts it a fraction f of a row above
+                                # (the inflow's sharp ψ stays at z = 1: its step reaches the
+                                # packet after ~30 time units)
 
     def __post_init__(self):
         if not isinstance(self.nz, int) or self.nz < 4:
@@ -307,6 +311,8 @@ class FrozenPacket:
             require_positive(name, getattr(self, name))
         if not self.amplitude < 0.2:
             raise ParameterError("amplitude", self.amplitude, "(0, 0.2) h_inf (a linear wave)")
+        if not 1.0 <= self.depth < 1.0 + 1.0 / self.nz:
+            raise ParameterError("depth", self.depth, f"[1, {1.0 + 1.0 / self.nz:g}) h_inf (within the row above z = 1)")
         if self.velocity_time not in ("new", "mid"):
             raise ParameterError("velocity_time", self.velocity_time, "new or mid")
         lo = -self.length_up + 2.5 * self.width
@@ -322,15 +328,15 @@ class FrozenPacket:
         return (self.amplitude, self.k, self.speed, self.x0, self.width)
 
     def profile(self, z):
-        """The layer's velocity relative to the mesh: Bagnold minus its mean, constant above z = 1."""
-        s = np.clip(1.0 - np.asarray(z, dtype=float), 0.0, None)
+        """The layer's velocity relative to the mesh: Bagnold (depth D) minus its mean, constant above."""
+        s = np.clip(1.0 - np.asarray(z, dtype=float) / self.depth, 0.0, None)
         return self.u_mean * ((5.0 / 3.0) * (1.0 - s ** 1.5) - 1.0)
 
 
 def packet_response(P: np.ndarray, t: float, p: FrozenPacket) -> complex:
     """R = A_c/A_e: the contour's complex amplitude on the packet's carrier, Σ L η e^{-ik(x' - x0)}
     env over the surface's contour segments (rows (ξ, z, ·, length) of
-    `contour_normal_velocity`'s profile, z > z_min, within 2.5 W of the packet's centre), η = 1 - 1/z
+    `contour_normal_velocity`'s profile, z > z_min, within 2.5 W of the packet's centre), η = 1 - D/z
     (the exact surface's inverse), over the same sum of the exact η at the same points. |R| < 1:
     the scheme damped the wave; arg R/k: the contour's advance along x' (> 0: ahead)."""
     a, k, C, x0, W = p.packet
@@ -341,7 +347,7 @@ def packet_response(P: np.ndarray, t: float, p: FrozenPacket) -> complex:
     xs, z, L = xs[keep], P[keep, 1], P[keep, 3]
     weight = L * np.exp(-(xs / W) ** 2) * np.exp(-1j * k * xs)
     exact = packet_height(P[keep, 0], t, *p.packet)[0]
-    return complex(np.sum(weight * (1.0 - 1.0 / z)) / np.sum(weight * exact))
+    return complex(np.sum(weight * (1.0 - p.depth / z)) / np.sum(weight * exact))
 
 
 def packet_column_response(xi: np.ndarray, h: np.ndarray, t: float, p: FrozenPacket) -> complex:
@@ -351,8 +357,8 @@ def packet_column_response(xi: np.ndarray, h: np.ndarray, t: float, p: FrozenPac
     xs = xi - C * t - x0
     keep = np.abs(xs) < 2.5 * W
     weight = np.exp(-(xs[keep] / W) ** 2) * np.exp(-1j * k * xs[keep])
-    exact = packet_surface(xi[keep], t, *p.packet) - 1.0
-    return complex(np.sum(weight * (h[keep] - 1.0)) / np.sum(weight * exact))
+    exact = packet_surface(xi[keep], t, *p.packet, p.depth) - p.depth
+    return complex(np.sum(weight * (h[keep] - p.depth)) / np.sum(weight * exact))
 
 
 def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=None) -> dict:
@@ -363,7 +369,7 @@ def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=Non
     def velocity(t):
         return lambda x, c: packet_flow(x[0], x[1], t, *p.packet, p.profile)
 
-    tp = _frozen_front(p, p.dx, velocity(0.0), lambda x: packet_surface(x[0], 0.0, *p.packet) - x[1],
+    tp = _frozen_front(p, p.dx, velocity(0.0), lambda x: packet_surface(x[0], 0.0, *p.packet, p.depth) - x[1],
                        comm, cls_eps=p.cls_eps, contour=p.contour, contour_blend=p.contour_blend)
 
     def measure():
@@ -371,7 +377,7 @@ def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=Non
         R = packet_response(P, tp.t, p)
         a, k, C, x0, W = p.packet
         near = (P[:, 1] > p.z_min) & (np.abs(P[:, 0] - C * tp.t - x0) < 2.5 * W)
-        err = np.abs(P[near, 1] - packet_surface(P[near, 0], tp.t, *p.packet))
+        err = np.abs(P[near, 1] - packet_surface(P[near, 0], tp.t, *p.packet, p.depth))
         col = tp.columns()
         Rp = packet_column_response(col["xi"], col["h"], tp.t, p)
         Rf = packet_column_response(col["xi"], col["h_flow"], tp.t, p)

@@ -716,9 +716,11 @@ def packet_height(x, t: float, amplitude: float, k: float, speed: float, x0: flo
     return env * np.cos(kx), env * (-2.0 * s / width * np.cos(kx) - k * np.sin(kx))
 
 
-def packet_surface(x, t: float, amplitude: float, k: float, speed: float, x0: float, width: float):
-    """The exact interface of `packet_flow`: z_s = 1/(1 - η(x, t))."""
-    return 1.0 / (1.0 - packet_height(x, t, amplitude, k, speed, x0, width)[0])
+def packet_surface(x, t: float, amplitude: float, k: float, speed: float, x0: float, width: float,
+                   depth: float = 1.0):
+    """The exact interface of `packet_flow` for a layer of depth D (its level set Φ = D):
+    z_s = D/(1 - η(x, t))."""
+    return depth / (1.0 - packet_height(x, t, amplitude, k, speed, x0, width)[0])
 
 
 def packet_flow(x, z, t: float, amplitude: float, k: float, speed: float, x0: float, width: float,
@@ -726,7 +728,7 @@ def packet_flow(x, z, t: float, amplitude: float, k: float, speed: float, x0: fl
     """A divergence-free flow that carries a layer's surface as a wave packet travelling at C
     relative to the mesh, exactly: in the packet's frame x' = x - C t the flow is steady with
     stream function Ψ = G(Φ), Φ = z (1 - η(x')), so every level set of Φ is a streamline, the
-    bed (Φ = 0) among them, and the surface Φ = 1 (`packet_surface`) is material; in the mesh's
+    bed (Φ = 0) among them, and the surface Φ = D (`packet_surface`) is material; in the mesh's
     frame
 
         u = G'(Φ) (1 - η) + C,    w = G'(Φ) z η',    G'(s) = U(s) - C,
