@@ -275,8 +275,7 @@ class FrozenPacket:
     surface at +2/3 u_mean) with η = a exp(-((x' - x0)/W)²) cos(k (x' - x0)), x' = x - C t.
     Defaults: the forced-wave check's Fr 1 body (ū = sqrt(cos 27°) in sqrt(g h∞)), its ω = 1.2
     wave at the theory's k and C = ω/Re k, on its upstream cells (dx 0.5, rows 0.1) and step.
-    ``velocity_time``: the flow of the step's end ("new", as the coupled step advects ψ with
-    U^{n+1}) or of its middle ("mid")."""
+    Each step is advected by the flow of its end, as the coupled step advects ψ with U^{n+1}."""
 
     nz: int = 10
     dx: float = 0.5
@@ -290,7 +289,6 @@ class FrozenPacket:
     x0: float = -25.0
     width: float = 8.0
     u_mean: float = math.sqrt(math.cos(math.radians(27.0)))
-    velocity_time: str = "new"
     cls_eps: float = 0.5
     contour: str = "linear"     # `TwoPhaseSettings.contour`
     contour_blend: float = 0.68
@@ -313,8 +311,6 @@ class FrozenPacket:
             raise ParameterError("amplitude", self.amplitude, "(0, 0.2) h_inf (a linear wave)")
         if not 1.0 <= self.depth < 1.0 + 1.0 / self.nz:
             raise ParameterError("depth", self.depth, f"[1, {1.0 + 1.0 / self.nz:g}) h_inf (within the row above z = 1)")
-        if self.velocity_time not in ("new", "mid"):
-            raise ParameterError("velocity_time", self.velocity_time, "new or mid")
         lo = -self.length_up + 2.5 * self.width
         hi = self.length_down - 2.5 * self.width - self.speed * self.t_end
         if not lo <= self.x0 <= hi:
@@ -351,8 +347,8 @@ def packet_response(P: np.ndarray, t: float, p: FrozenPacket) -> complex:
 
 
 def packet_column_response(xi: np.ndarray, h: np.ndarray, t: float, p: FrozenPacket) -> complex:
-    """`packet_response` of a column depth h(ξ) (uniform columns): Σ (h - 1) env e^{-ik(x' - x0)}
-    over Σ (z_s - 1) env e^{-ik(x' - x0)}, z_s the exact surface at the same ξ."""
+    """`packet_response` of a column depth h(ξ) (uniform columns): Σ (h - D) env e^{-ik(x' - x0)}
+    over Σ (z_s - D) env e^{-ik(x' - x0)}, z_s the exact surface at the same ξ."""
     a, k, C, x0, W = p.packet
     xs = xi - C * t - x0
     keep = np.abs(xs) < 2.5 * W
@@ -366,10 +362,10 @@ def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=Non
     R(t) (`packet_response`), the largest |z_c - z_s| over the measured contour, and the fits
     over the run's second half: the damping rate γ = -d ln|R|/dt and the contour's speed error
     d(arg R/k)/dt, also relative to C (collective; the same dict on every rank)."""
-    def velocity(t):
-        return lambda x, c: packet_flow(x[0], x[1], t, *p.packet, p.profile)
+    def flow_at(t):
+        return lambda x: packet_flow(x[0], x[1], t, *p.packet, p.profile)
 
-    tp = _frozen_front(p, p.dx, velocity(0.0), lambda x: packet_surface(x[0], 0.0, *p.packet, p.depth) - x[1],
+    tp = _frozen_front(p, p.dx, lambda x, c: flow_at(0.0)(x), lambda x: packet_surface(x[0], 0.0, *p.packet, p.depth) - x[1],
                        comm, cls_eps=p.cls_eps, contour=p.contour, contour_blend=p.contour_blend)
 
     def measure():
@@ -389,8 +385,8 @@ def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=Non
     hist = [measure()]
     for n in range(1, n_steps + 1):
         dt = min(p.dt, p.t_end - tp.t)
-        t_flow = tp.t + (dt if p.velocity_time == "new" else 0.5 * dt)
-        tp.set_flow(lambda x, _t=t_flow: np.vstack(packet_flow(x[0], x[1], _t, *p.packet, p.profile)))
+        f = flow_at(tp.t + dt)
+        tp.set_flow(lambda x: np.vstack(f(x)))
         tp.interface_step(dt)
         tp.accept(dt, n)
         if n % k_every == 0 or n == n_steps:
@@ -412,7 +408,7 @@ def run_packet(p: FrozenPacket, comm=MPI.COMM_WORLD, every: float = 0.5, log=Non
     gamma = -slope(np.log(np.abs(R)))
     drift = slope(np.unwrap(np.angle(R)) / p.k)
     return {"nz": p.nz, "dx": p.dx, "dt": p.dt, "k": p.k, "speed": p.speed, "amplitude": p.amplitude,
-            "velocity_time": p.velocity_time, "R_end": complex(R[-1]), "abs_R_end": float(abs(R[-1])),
+            "R_end": complex(R[-1]), "abs_R_end": float(abs(R[-1])),
             "damping_rate": float(gamma), "speed_error": float(drift),
             "speed_error_relative": float(drift / p.speed), "max_dz": float(np.nanmax(H[:, 3])),
             "R_psi_end": complex(R_psi[-1]), "R_flow_end": complex(R_flow[-1]),
